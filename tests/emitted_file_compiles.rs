@@ -5,9 +5,9 @@
 use pid_nostd::{AntiWindup, DualPidConfig, Gains, PidConfig};
 use std::path::Path;
 use std::process::Command;
-use tuner_host::emit::{render, GainsFile, Provenance};
-use tuner_host::fitness::ScalarKind;
+use tuner_host::evaluation::ScalarKind;
 use tuner_host::genome::Fitness;
+use tuner_host::outputs::emit::{render, GainsFile, Provenance};
 
 fn sample_file(scalar: ScalarKind) -> String {
     let mut linear = PidConfig::new(Gains::new(0.52, 3.1e-3, 1.25e-7), 0.02, -1.0, 1.0);

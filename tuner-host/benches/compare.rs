@@ -5,7 +5,7 @@
 use clap::Parser;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use tuner_host::compare::{self, CompareArgs};
+use tuner_host::commands::compare::{self, CompareArgs};
 
 #[derive(Parser)]
 struct Wrapper {

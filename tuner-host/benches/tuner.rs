@@ -9,10 +9,10 @@ use plant_model::{run_episode, AnyPlant, Route};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
-use tuner_host::ep::{Ep, EpSettings, Mutation};
-use tuner_host::fitness::{Evaluator, ScalarKind};
-use tuner_host::plants::{self, PlantName};
+use tuner_host::evaluation::plants::{self, PlantName};
+use tuner_host::evaluation::{ClosedLoop, Evaluator, ScalarKind};
 use tuner_host::run::{self, RunResult, RunSettings};
+use tuner_host::search::ep::{Ep, EpSettings, Mutation};
 
 fn settings() -> RunSettings {
     RunSettings {
@@ -53,7 +53,7 @@ fn bare(plant: &AnyPlant, config: &DualPidConfig<f32>, route: &Route) -> f32 {
 
 fn bench(c: &mut Criterion) {
     let plant = plants::load(PlantName::Husky, None).unwrap();
-    let evaluator = Evaluator::new(plant, Route::train(), ScalarKind::F32, false);
+    let closed_loop = ClosedLoop::new(plant, ScalarKind::F32);
     // The episodes experiment 3 runs: every individual on the train route, then the
     // winner on train and test.
     let result = experiment_3(1);
@@ -61,7 +61,7 @@ fn bench(c: &mut Criterion) {
         .history
         .iter()
         .flat_map(|g| g.individuals.iter())
-        .map(|(genome, _)| (evaluator.config_for(genome), Route::train()))
+        .map(|(genome, _)| (closed_loop.config_for(genome), Route::train()))
         .collect();
     work.push((result.config, Route::train()));
     work.push((result.config, Route::test()));

@@ -1,12 +1,10 @@
-//! The `tuner-host` command line: parsing, dispatch to [`crate::tune`],
-//! [`crate::evaluate`] and [`crate::compare`], and turning every error into one line
-//! on stderr and an exit code (2 for usage errors, 1 for anything else, 130 on Ctrl-C).
+//! The `tuner-host` command line: parsing, dispatch to the [`crate::commands`], and
+//! turning every error into one line on stderr and an exit code (2 for usage errors, 1 for
+//! anything else, 130 on Ctrl-C).
 
+use crate::commands::{compare, evaluate, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-
-/// The seed used when `--seed` is not given. Fixed, so the default run is reproducible.
-pub const DEFAULT_SEED: u64 = 20_190_527;
 
 /// Tune the gains of the dual (linear + angular velocity) PID by Evolutionary Programming
 /// against a plant model, and emit them as a Rust constants file.
@@ -24,60 +22,17 @@ pub struct Cli {
     pub command: Option<Command>,
     /// Tuning options.
     #[command(flatten)]
-    pub tune: crate::tune::TuneArgs,
+    pub tune: tune::TuneArgs,
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Re-run an emitted gains file on a route and print its AE and step metrics.
-    Evaluate(crate::evaluate::EvaluateArgs),
+    Evaluate(evaluate::EvaluateArgs),
     /// Run every algorithm over several seeds at the same evaluation budget and write
     /// `compare.csv` and `compare.md`.
-    Compare(crate::compare::CompareArgs),
-}
-
-/// An error for the user: one line, and the exit code to leave with.
-#[derive(Debug)]
-pub struct Failure {
-    /// What went wrong, naming the bad value.
-    pub message: String,
-    /// Process exit code.
-    pub code: u8,
-}
-
-impl Failure {
-    /// A runtime failure (exit 1).
-    pub fn new(message: impl std::fmt::Display) -> Self {
-        Self {
-            message: message.to_string(),
-            code: 1,
-        }
-    }
-
-    /// A usage failure (exit 2).
-    pub fn usage(message: impl std::fmt::Display) -> Self {
-        Self {
-            message: message.to_string(),
-            code: 2,
-        }
-    }
-}
-
-/// Writes `text` to stdout. A closed pipe (`tuner-host ... | head -1`) is not an error:
-/// the reader has what it wanted. Any other write error is a failure, not a panic.
-///
-/// # Errors
-/// Writing to stdout failed for another reason than a closed pipe.
-pub fn print_stdout(text: &str) -> Result<(), Failure> {
-    use std::io::Write as _;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(Failure::new(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
-    }
+    Compare(compare::CompareArgs),
 }
 
 /// Entry point: parses `std::env::args`, runs, and returns the exit code.
@@ -102,9 +57,9 @@ pub fn main() -> ExitCode {
     };
     let command_line = provenance_command(std::env::args().skip(1));
     let result = match cli.command {
-        Some(Command::Evaluate(args)) => crate::evaluate::command(&args),
-        Some(Command::Compare(args)) => crate::compare::command(&args),
-        None => crate::tune::command(&cli.tune, &command_line),
+        Some(Command::Evaluate(args)) => evaluate::command(&args),
+        Some(Command::Compare(args)) => compare::command(&args),
+        None => tune::command(&cli.tune, &command_line),
     };
     match result {
         Ok(code) => ExitCode::from(code),

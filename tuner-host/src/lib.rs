@@ -7,45 +7,34 @@
 //! tuner-host evaluate --gains gains.rs --route test
 //! ```
 //!
-//! The pieces, in the order a run uses them:
+//! The modules, in the order the data passes through them (route → episode → fitness →
+//! search → outputs):
 //! - [`genome`]: the six gains of an individual and its per-channel fitness;
-//! - [`optimizer`]: the ask/tell interface and the seeded RNG every search shares;
-//! - [`search`]: the one driver loop, the evaluation [`search::Objective`], the exact
-//!   evaluation budget, and the log-scaled [`search::SearchBox`] of the box-based searches;
-//! - [`ep`]: the paper's EP (mutations 1 and 2, per-channel selection, stop rule);
-//! - [`ga`], [`pso`], [`random`]: the paper's comparators and the honest floor;
-//! - [`classical`]: relay + Ziegler–Nichols and step test + SIMC, from plant experiments;
-//! - [`ep_plus`]: the project's EP (log-space, self-adaptive, (μ+λ), restarts);
-//! - [`algorithm`]: `--algorithm`, building any of them behind one interface;
-//! - [`objective`]: `--fitness`, `--robust K`, `--route-set dynamic:N`;
-//! - [`compare`]: `tuner-host compare`, every algorithm at the same budget;
-//! - [`fitness`]: the closed loop — `DualPid` (f32 or I16F16) against the plant — in
-//!   parallel, deterministic for any thread count;
-//! - [`run`]: the driver and the CSV / markdown files of a run;
-//! - [`emit`]: the generated gains file and its strict reader;
-//! - [`output`]: atomic file writing;
-//! - [`plot`], [`report`]: `--plot`'s SVG figures and the run's `report.md`;
-//! - [`plants`], [`cli`]: presets, TOML parameters and the command line.
+//! - [`evaluation`]: plant presets, the closed loop (`DualPid` on `f32` or `I16F16` against
+//!   the plant, from rest, in parallel), and the training objectives behind one
+//!   [`evaluation::Objective`];
+//! - [`search`]: the one driver loop and every algorithm behind one
+//!   [`search::Optimizer`] (a new search goes here);
+//! - [`run`]: a search, then its winner re-measured on the paper's train and test routes;
+//! - [`outputs`]: the run's files, the emitted gains file, figures and `report.md`, all
+//!   written atomically (a new output file goes here);
+//! - [`commands`]: one file per subcommand, options beside the code (a new subcommand
+//!   goes here);
+//! - [`cli`]: parsing and dispatch, errors to one line and an exit code;
+//! - [`failure`]: the error type and stdout helper, depending on nothing else here.
 
-pub mod algorithm;
-pub mod classical;
-pub mod cli;
-pub mod compare;
-pub mod emit;
-pub mod ep;
-pub mod ep_plus;
-pub mod evaluate;
-pub mod fitness;
-pub mod ga;
 pub mod genome;
-pub mod objective;
-pub mod optimizer;
-pub mod output;
-pub mod plants;
-pub mod plot;
-pub mod pso;
-pub mod random;
-pub mod report;
-pub mod run;
+
+pub mod evaluation;
+
 pub mod search;
-pub mod tune;
+
+pub mod run;
+
+pub mod outputs;
+
+pub mod commands;
+
+pub mod cli;
+
+pub mod failure;

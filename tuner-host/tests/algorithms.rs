@@ -11,13 +11,12 @@
 
 use plant_model::{AnyPlant, Fopdt, FopdtParams, Route};
 use std::sync::atomic::AtomicBool;
-use tuner_host::algorithm::Algorithm;
-use tuner_host::classical::{self, ExperimentSettings, FopdtModel};
-use tuner_host::ep::{EpSettings, Mutation};
-use tuner_host::fitness::{Evaluator, ScalarKind};
+use tuner_host::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use tuner_host::genome::{Channel, Fitness, Genome};
 use tuner_host::run::{self, RunSettings};
-use tuner_host::search::{self, Limits, SearchBox};
+use tuner_host::search::classical::{self, ExperimentSettings, FopdtModel};
+use tuner_host::search::ep::{EpSettings, Mutation};
+use tuner_host::search::{self, Algorithm, Limits, SearchBox};
 
 const EP3: EpSettings = EpSettings {
     population: 20,
@@ -56,7 +55,7 @@ fn search_fn(
     algorithm: Algorithm,
     seed: u64,
     budget: usize,
-    objective: &mut dyn search::Objective,
+    objective: &mut dyn Objective,
 ) -> search::SearchOutcome {
     let mut optimizer = algorithm
         .build(EP3, SearchBox::default(), &fopdt())
@@ -209,7 +208,7 @@ fn the_relay_finds_the_ultimate_point_of_a_fopdt_plant() {
 
 fn tune_fopdt(algorithm: Algorithm, seed: u64) -> f32 {
     let plant = fopdt();
-    let reporter = Evaluator::new(plant, Route::train(), ScalarKind::F32, false);
+    let reporter = ClosedLoop::new(plant, ScalarKind::F32);
     let mut objective = Evaluator::new(plant, Route::train(), ScalarKind::F32, false);
     let mut optimizer = algorithm.build(EP3, SearchBox::default(), &plant).unwrap();
     let settings = RunSettings {

@@ -185,7 +185,7 @@ fn compare_svg_has_one_box_per_algorithm_and_a_dot_per_finished_run() {
     .iter()
     .map(|(a, v)| (a.to_string(), *v))
     .collect();
-    let svg = tuner_host::plot::compare_svg_string(&rows).unwrap();
+    let svg = tuner_host::outputs::plot::compare_svg_string(&rows).unwrap();
     let doc = roxmltree::Document::parse(&svg).unwrap();
     let boxes = doc
         .descendants()

@@ -15,11 +15,11 @@
 //!
 //! Fitness is one number, the sum of both channels' scores, as a GA over the six gains
 //! ordinarily sees it; the reported best is the evaluated genome with the lowest sum
-//! ([`crate::optimizer::BestTotal`]).
+//! ([`super::optimizer::BestTotal`]).
 
+use super::optimizer::{BestTotal, Optimizer, TunerRng};
+use super::space::{standard_normal, uniform_unit, SearchBox};
 use crate::genome::{Fitness, Genome};
-use crate::optimizer::{BestTotal, Optimizer, TunerRng};
-use crate::search::{standard_normal, uniform_unit, SearchBox};
 use rand_distr::{Distribution, StandardUniform};
 
 /// The GA's settings (defaults: see the module docs).

@@ -1,36 +1,8 @@
-//! `--plot`: the paper's three figures of a run, and the comparison's box plot, as SVG.
-//!
-//! - `params.svg`: the six gains of the best individual over generations;
-//! - `ae.svg`: the best AE per channel over generations, with the population's
-//!   min–median–max;
-//! - `step.svg`: desired against measured velocity on the train and test routes, the
-//!   command on a second axis, rise time, overshoot and steady-state error marked;
-//! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`).
-//!
-//! Every figure is rendered into a string with plotters' SVG backend and written
-//! atomically. Text is measured with the DejaVu Sans the crate carries (registered with
-//! plotters' `ab_glyph` text), so plotting needs no system font and no C library; the SVG
-//! names the `sans-serif` family, which every viewer has. Colours are the Okabe–Ito
-//! palette, which stays distinct under the common colour-vision deficiencies. No timestamp
-//! or other run-time detail goes in: the same run gives the same bytes.
+//! What every figure shares: the error type, the bundled font, the SVG canvas, the
+//! palette, text sizes and the legend strip.
 
-mod axis;
-mod compare;
-mod generations;
-mod step;
-
-pub use compare::{compare_svg, compare_svg_string};
-pub use generations::{ae_svg, best_gains_per_generation, params_svg};
-pub use step::{step_svg, StepPanel};
-
-use axis::{format_value, Scale};
-
-use crate::fitness::Evaluator;
-use crate::output::{self, OutputError};
-use crate::run::{self, RunResult};
-use plant_model::Route;
+use crate::outputs::atomic::OutputError;
 use plotters::prelude::*;
-use std::path::Path;
 use std::sync::OnceLock;
 
 /// Why a figure could not be made: drawing failed, or the file could not be written.
@@ -68,43 +40,6 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotE
     }
 }
 
-/// Writes `params.svg`, `ae.svg` and `step.svg` of `result` into `dir` (which exists).
-/// The step responses are re-run from rest on `evaluator`'s plant, as `step_*.csv` are.
-///
-/// # Errors
-/// The first figure that could not be drawn or written.
-pub fn write_run_figures(
-    dir: &Path,
-    evaluator: &Evaluator,
-    result: &RunResult,
-) -> Result<(), PlotError> {
-    output::write_text(&dir.join("params.svg"), &params_svg(&result.history)?)?;
-    output::write_text(&dir.join("ae.svg"), &ae_svg(&result.history)?)?;
-    let (train_route, test_route) = (Route::train(), Route::test());
-    let response = |route: &Route| {
-        run::step_response(evaluator, &result.config, route)
-            .map_err(|e| PlotError::Draw(format!("the best configuration is invalid: {e}")))
-    };
-    let (train_report, train_samples) = response(&train_route)?;
-    let (test_report, test_samples) = response(&test_route)?;
-    let svg = step_svg(
-        &StepPanel {
-            route_name: "train",
-            route: &train_route,
-            report: &train_report,
-            samples: &train_samples,
-        },
-        &StepPanel {
-            route_name: "test",
-            route: &test_route,
-            report: &test_report,
-            samples: &test_samples,
-        },
-    )?;
-    output::write_text(&dir.join("step.svg"), &svg)?;
-    Ok(())
-}
-
 /// The font family every text of the figures uses.
 const FAMILY: &str = "sans-serif";
 
@@ -112,7 +47,7 @@ const FAMILY: &str = "sans-serif";
 fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
-        let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
+        let bytes: &'static [u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
         plotters::style::register_font(FAMILY, FontStyle::Normal, bytes).is_ok()
     });
     if ok {
@@ -124,7 +59,7 @@ fn ensure_font() -> Result<(), PlotError> {
 
 /// Renders a `width` × `height` px figure: `draw` gets the white canvas; the SVG text is
 /// returned.
-fn render<F>(size: (u32, u32), draw: F) -> Result<String, PlotError>
+pub(super) fn render<F>(size: (u32, u32), draw: F) -> Result<String, PlotError>
 where
     F: FnOnce(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), PlotError>,
 {
@@ -140,7 +75,7 @@ where
 }
 
 /// The Okabe–Ito palette (Okabe & Ito 2008, "Color Universal Design").
-mod palette {
+pub(super) mod palette {
     use plotters::style::RGBColor;
     pub const BLACK: RGBColor = RGBColor(0, 0, 0);
     pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
@@ -152,18 +87,18 @@ mod palette {
 }
 
 /// Text sizes, px.
-const TITLE_PX: u32 = 22;
-const CAPTION_PX: u32 = 17;
-const LABEL_PX: u32 = 14;
-const NOTE_PX: u32 = 13;
+pub(super) const TITLE_PX: u32 = 22;
+pub(super) const CAPTION_PX: u32 = 17;
+pub(super) const LABEL_PX: u32 = 14;
+pub(super) const NOTE_PX: u32 = 13;
 
-fn font(px: u32) -> TextStyle<'static> {
+pub(super) fn font(px: u32) -> TextStyle<'static> {
     (FAMILY, px).into_font().color(&palette::BLACK)
 }
 
 /// How a legend entry is drawn.
 #[derive(Clone, Copy)]
-enum Key {
+pub(super) enum Key {
     /// A line of the colour and width.
     Line(RGBColor, u32),
     /// A filled box of the colour and opacity.
@@ -173,7 +108,7 @@ enum Key {
 }
 
 /// A row of legend entries centred in `area`, so no legend covers data.
-fn legend_strip<DB: DrawingBackend>(
+pub(super) fn legend_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     entries: &[(Key, &str)],
 ) -> Result<(), PlotError>

@@ -18,9 +18,9 @@
 //! not a pairing of triples never evaluated together: the channels interact through the
 //! Husky's mixer when it saturates.
 
+use super::optimizer::{BestTotal, Optimizer, TunerRng};
+use super::space::{standard_normal, uniform_unit, SearchBox};
 use crate::genome::{Channel, Fitness, Genome};
-use crate::optimizer::{BestTotal, Optimizer, TunerRng};
-use crate::search::{standard_normal, uniform_unit, SearchBox};
 
 /// EP+'s settings (defaults: see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,9 +1,9 @@
 //! Uniform random search over the shared [`SearchBox`]: the honest floor every other
 //! algorithm has to beat at the same budget.
 
+use super::optimizer::{BestTotal, Optimizer, TunerRng};
+use super::space::{uniform_unit, SearchBox};
 use crate::genome::{Fitness, Genome};
-use crate::optimizer::{BestTotal, Optimizer, TunerRng};
-use crate::search::{uniform_unit, SearchBox};
 
 /// Draws `batch` independent points per generation, uniform in the unit cube (log-uniform
 /// gains), and keeps the evaluated genome with the lowest sum of both channels' scores.

@@ -17,9 +17,9 @@
 //! The swarm's fitness is the sum of both channels' scores; the reported best is the
 //! evaluated genome with the lowest sum (the swarm's global best).
 
+use super::optimizer::{BestTotal, Optimizer, TunerRng};
+use super::space::{uniform_unit, SearchBox};
 use crate::genome::{Fitness, Genome};
-use crate::optimizer::{BestTotal, Optimizer, TunerRng};
-use crate::search::{uniform_unit, SearchBox};
 use rand_distr::{Distribution, StandardUniform};
 
 /// The PSO's settings (defaults: see the module docs).

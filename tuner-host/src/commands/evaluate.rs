@@ -1,13 +1,13 @@
 //! `tuner-host evaluate`: read an emitted gains file back, run it on a route from rest and
 //! print its AE (first line, the format of the file's header) and step metrics.
 
-use crate::cli::{print_stdout, Failure};
-use crate::emit;
-use crate::fitness::{Evaluator, ScalarKind};
+use crate::evaluation::fitness::fitness_of;
+use crate::evaluation::plants::{self, PlantName};
+use crate::evaluation::{ClosedLoop, ScalarKind};
+use crate::failure::{print_stdout, Failure};
 use crate::genome::Channel;
-use crate::output;
-use crate::plants::{self, PlantName};
-use crate::run;
+use crate::outputs::atomic as output;
+use crate::outputs::{emit, run_files};
 use clap::Args;
 use plant_model::Route;
 use std::fmt::Write as _;
@@ -88,15 +88,17 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     }
     let plant = plants::load(plant_name, args.plant_config.as_deref())?;
     let scalar = args.scalar.unwrap_or(file.scalar);
-    let evaluator = Evaluator::new(plant, Route::train(), scalar, false);
+    let closed_loop = ClosedLoop::new(plant, scalar);
     let route = args.route.route();
-    let (report, samples) = run::step_response(&evaluator, &file.config, &route).map_err(|e| {
-        Failure::new(format!(
-            "--gains {}: invalid CONFIG: {e}",
-            args.gains.display()
-        ))
-    })?;
-    let fit = crate::fitness::fitness_of(&report);
+    let (report, samples) = closed_loop
+        .step_response(&file.config, &route)
+        .map_err(|e| {
+            Failure::new(format!(
+                "--gains {}: invalid CONFIG: {e}",
+                args.gains.display()
+            ))
+        })?;
+    let fit = fitness_of(&report);
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -133,7 +135,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         }
     }
     if let Some(path) = &args.csv {
-        run::write_step_csv(path, &samples).map_err(Failure::new)?;
+        run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
     }
     print_stdout(&text)?;
     Ok(0)

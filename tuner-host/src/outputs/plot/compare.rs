@@ -1,10 +1,9 @@
 //! `compare.svg`: one box plot of the test AE per algorithm.
 
-use super::palette::{BLACK, BLUE, SKY_BLUE};
-use super::{
-    font, format_value, legend_strip, render, Key, PlotError, Scale, CAPTION_PX, LABEL_PX, TITLE_PX,
-};
-use crate::output;
+use super::axis::{format_value, Scale};
+use super::canvas::palette::{BLACK, BLUE, SKY_BLUE};
+use super::canvas::{font, legend_strip, render, Key, PlotError, CAPTION_PX, LABEL_PX, TITLE_PX};
+use crate::outputs::atomic as output;
 use plotters::prelude::*;
 use std::path::Path;
 

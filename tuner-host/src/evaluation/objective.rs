@@ -7,10 +7,9 @@
 //! Reported results never use this objective: they stay the paper's AE on its train and
 //! test routes from rest with the nominal plant (see [`crate::run::run_with`]).
 
-use crate::cli::Failure;
-use crate::fitness::{self, Evaluator, ScalarKind, Start, UNFIT};
+use super::fitness::{self, Evaluator, Objective, ScalarKind, Start, UNFIT};
+use crate::failure::Failure;
 use crate::genome::{Fitness, Genome};
-use crate::search::Objective;
 use pid_nostd::DualPidConfig;
 use plant_model::{AnyPlant, ChannelMetrics, DynamicRouteConfig, Husky, Route, SensorNoise};
 use plant_model::{EpisodeReport, VariantBounds};
@@ -321,7 +320,7 @@ impl Objective for Scenarios {
         batch
             .par_iter()
             .map(|genome| {
-                let config = crate::fitness::config_for(&this.nominal, genome);
+                let config = fitness::config_for(&this.nominal, genome);
                 this.fitness(&config)
             })
             .collect()

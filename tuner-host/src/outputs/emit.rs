@@ -17,72 +17,21 @@
 //! The reader accepts exactly what [`render`] writes: it picks the values out, renders them
 //! again and requires the result to equal the input byte for byte.
 
+mod file;
 mod parse;
 mod render;
 
+pub use file::{GainsFile, ParseError, Provenance};
 pub use parse::parse;
 pub use render::render;
-
-use crate::fitness::ScalarKind;
-use crate::genome::Fitness;
-use pid_nostd::DualPidConfig;
-
-/// Where a gains file came from, written into its header.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Provenance {
-    /// The command line that produced the file (newlines replaced by spaces).
-    pub command: String,
-    /// The experiment preset (`1`, `2`, `3`).
-    pub experiment: u8,
-    /// The search algorithm and its settings, e.g. `ep mutation=scaled elitist=false`.
-    pub algorithm: String,
-    /// The seed of the run.
-    pub seed: u64,
-    /// Generations run (may be fewer than asked if the stop rule held).
-    pub generations: usize,
-    /// Individuals per generation.
-    pub population: usize,
-}
-
-/// Everything a gains file says.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GainsFile {
-    /// The header's provenance.
-    pub provenance: Provenance,
-    /// The plant-model preset name the gains were tuned against (`PLANT`).
-    pub plant: String,
-    /// The number type the controller was tuned (and must run) with; it sets the type of
-    /// `LINEAR`, `ANGULAR` and `CONFIG`.
-    pub scalar: ScalarKind,
-    /// AE of the tuned controller on the training route, from rest.
-    pub ae_train: Fitness,
-    /// AE on the test route, from rest.
-    pub ae_test: Fitness,
-    /// The whole controller setup (`CONFIG`); `LINEAR`/`ANGULAR` are its gains and
-    /// `SAMPLE_TIME_S` its linear loop's sample time. With `I16F16` the file holds these
-    /// values rounded to `I16F16` ([`pid_nostd::Scalar::from_f32`]); [`parse`] gives back the
-    /// `SAMPLE_TIME_S` value for a sample time that rounds to the same bits, and the exact
-    /// value of the constant for every other field.
-    pub config: DualPidConfig<f32>,
-}
-
-/// Why a file is not a gains file this version of `tuner-host` wrote.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ParseError(pub String);
-
-impl std::fmt::Display for ParseError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ParseError {}
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::evaluation::ScalarKind;
+    use crate::genome::Fitness;
     use pid_nostd::fixed::types::I16F16;
-    use pid_nostd::{AntiWindup, DerivativeOn, Gains, PidConfig, Scalar};
+    use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig, Scalar};
 
     fn sample() -> GainsFile {
         let mut linear = PidConfig::new(Gains::new(0.123, 1.5e-5, 0.0), 0.02, -1.0, 1.0);
@@ -103,7 +52,7 @@ mod tests {
                 population: 20,
             },
             plant: "husky".into(),
-            scalar: crate::fitness::ScalarKind::F32,
+            scalar: ScalarKind::F32,
             ae_train: Fitness {
                 linear: 0.031_234_5,
                 angular: 1.0 / 3.0,

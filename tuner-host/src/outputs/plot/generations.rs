@@ -1,7 +1,8 @@
 //! The two figures over generations: the best individual's gains, and the AE.
 
-use super::palette::{BLUE, BLUISH_GREEN, ORANGE, SKY_BLUE, VERMILLION};
-use super::{font, legend_strip, render, Key, PlotError, Scale, CAPTION_PX, LABEL_PX, TITLE_PX};
+use super::axis::Scale;
+use super::canvas::palette::{BLUE, BLUISH_GREEN, ORANGE, SKY_BLUE, VERMILLION};
+use super::canvas::{font, legend_strip, render, Key, PlotError, CAPTION_PX, LABEL_PX, TITLE_PX};
 use crate::genome::{Channel, Genome};
 use crate::search::Generation;
 use plotters::prelude::*;

@@ -1,13 +1,13 @@
 //! `--algorithm`: the searches and rules behind the one [`Optimizer`] interface.
 
-use crate::classical::{Classical, ExperimentSettings, Rule};
-use crate::ep::{Ep, EpSettings};
-use crate::ep_plus::{EpPlus, EpPlusSettings};
-use crate::ga::{Ga, GaSettings};
-use crate::optimizer::Optimizer;
-use crate::pso::{Pso, PsoSettings};
-use crate::random::RandomSearch;
-use crate::search::SearchBox;
+use super::classical::{Classical, ExperimentSettings, Rule};
+use super::ep::{Ep, EpSettings};
+use super::ep_plus::{EpPlus, EpPlusSettings};
+use super::ga::{Ga, GaSettings};
+use super::optimizer::Optimizer;
+use super::pso::{Pso, PsoSettings};
+use super::random::RandomSearch;
+use super::space::SearchBox;
 use plant_model::AnyPlant;
 
 /// Every tuner `tuner-host` knows.

@@ -1,6 +1,7 @@
 //! Writing a gains file.
 
-use super::{GainsFile, ScalarKind};
+use super::file::GainsFile;
+use crate::evaluation::ScalarKind;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{AntiWindup, DerivativeOn, Gains, PidConfig, Scalar};
 use std::fmt::Write as _;

@@ -1,9 +1,9 @@
 //! The step-response figure: desired against measured velocity, train and test routes.
 
-use super::palette::{BLACK, BLUE, BLUISH_GREEN, ORANGE, REDDISH_PURPLE, VERMILLION};
-use super::{
-    font, format_value, legend_strip, render, Key, PlotError, Scale, CAPTION_PX, LABEL_PX, NOTE_PX,
-    TITLE_PX,
+use super::axis::{format_value, Scale};
+use super::canvas::palette::{BLACK, BLUE, BLUISH_GREEN, ORANGE, REDDISH_PURPLE, VERMILLION};
+use super::canvas::{
+    font, legend_strip, render, Key, PlotError, CAPTION_PX, LABEL_PX, NOTE_PX, TITLE_PX,
 };
 use crate::genome::Channel;
 use plant_model::{ChannelMetrics, EpisodeReport, Route, Sample, StepMetrics, SAMPLE_TIME_S};
@@ -14,7 +14,7 @@ const LEGEND_PX: u32 = 40;
 /// The steady-state error is the mean |e| over a segment's last 0.5 s (plant-model).
 const STEADY_STATE_SAMPLES: usize = 25;
 
-/// One route's step response, as [`crate::run::step_response`] returns it.
+/// One route's step response, as [`crate::evaluation::ClosedLoop::step_response`] returns it.
 #[derive(Clone, Copy, Debug)]
 pub struct StepPanel<'a> {
     /// `train` or `test`, for the panel titles.

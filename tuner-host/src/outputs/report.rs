@@ -1,11 +1,12 @@
 //! `report.md`: a run on one page — what it found (the paper's Table 3), its figures, its
 //! step metrics, and the seed, plant and command line that reproduce it.
 
-use crate::fitness::Evaluator;
+use super::atomic as output;
+use super::plot::{self, PlotError};
+use super::run_files;
+use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
-use crate::output;
-use crate::plot::{self, PlotError};
-use crate::run::{self, RunResult, RunSettings};
+use crate::run::{RunResult, RunSettings};
 use plant_model::{EpisodeReport, Route};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -60,7 +61,7 @@ pub fn markdown(
         }
     );
     md.push_str("## Result\n\nThe paper's Table 3 for this run (AE = mean |error| on the route, from rest; linear in m/s, angular in rad/s):\n\n");
-    md.push_str(&run::summary_markdown(settings.experiment, result));
+    md.push_str(&run_files::summary_markdown(settings.experiment, result));
     md.push_str("\n## Figures\n\n");
     if figures {
         for (file, alt) in FIGURES {
@@ -111,18 +112,18 @@ pub fn write(
     dir: &Path,
     settings: &RunSettings,
     plant: &str,
-    evaluator: &Evaluator,
+    closed_loop: &ClosedLoop,
     result: &RunResult,
     plot: bool,
 ) -> Result<(), PlotError> {
     if plot {
-        plot::write_run_figures(dir, evaluator, result)?;
+        plot::write_run_figures(dir, closed_loop, result)?;
     }
     let mut steps = Vec::new();
     for (name, route) in [("train", Route::train()), ("test", Route::test())] {
         // An invalid best configuration cannot reach here (the run built it); its report
         // would simply have no step rows.
-        if let Ok((report, _)) = run::step_response(evaluator, &result.config, &route) {
+        if let Ok((report, _)) = closed_loop.step_response(&result.config, &route) {
             steps.push((name, report));
         }
     }

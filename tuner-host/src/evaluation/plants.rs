@@ -1,6 +1,6 @@
 //! Choosing a plant preset on the command line and loading its parameters from TOML.
 
-use crate::cli::Failure;
+use crate::failure::Failure;
 use plant_model::{AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams};
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! The interface every search algorithm implements, and the per-channel best-so-far
 //! record they share.
 //!
-//! The driver ([`crate::search::search`]) asks an optimizer for a batch, evaluates the
+//! The driver ([`super::driver::search`]) asks an optimizer for a batch, evaluates the
 //! batch (in parallel, results in batch order), tells the optimizer the fitness, and
 //! repeats until the generation or evaluation budget is spent or the optimizer says it is
 //! done. Every random choice is drawn from the one [`TunerRng`] the driver owns.

@@ -19,8 +19,8 @@
 //! Each experiment counts as one evaluation; the rule's gains are then scored once on the
 //! training objective, so a rule spends 3 evaluations.
 
+use super::optimizer::{BestPerChannel, Optimizer, TunerRng};
 use crate::genome::{Channel, Fitness, Genome};
-use crate::optimizer::{BestPerChannel, Optimizer, TunerRng};
 use pid_nostd::Twist;
 use plant_model::{AnyPlant, Plant, SAMPLE_TIME_S};
 

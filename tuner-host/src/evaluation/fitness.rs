@@ -4,8 +4,24 @@
 use crate::genome::{Channel, Fitness, Genome};
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{ConfigError, DualPid, DualPidConfig, PidConfig, Scalar, Twist};
-use plant_model::{AnyPlant, EpisodeReport, Observer, Route};
+use plant_model::{AnyPlant, EpisodeReport, Observer, Route, Sample};
 use rayon::prelude::*;
+
+/// Turns a batch of genomes into their fitness, in batch order. One genome scored is one
+/// *evaluation*, whatever the objective runs for it (several routes, several plant
+/// variants): the budget counts genomes, so every algorithm gets the same number of calls
+/// on the same objective.
+pub trait Objective {
+    /// Fitness of every genome of `batch`, in order.
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness>;
+}
+
+/// Any `FnMut(&[Genome]) -> Vec<Fitness>` is an objective (analytic test functions).
+impl<F: FnMut(&[Genome]) -> Vec<Fitness>> Objective for F {
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        self(batch)
+    }
+}
 
 /// The number type the controller runs on, in the tuner exactly as in the firmware.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -102,32 +118,20 @@ pub fn fitness_of(report: &EpisodeReport) -> Fitness {
     }
 }
 
-/// Turns genomes into fitness on one plant preset and route, the same way every time.
-#[derive(Clone, Debug)]
-pub struct Evaluator {
+/// The closed loop a result is measured on: a plant preset (with its parameters) and the
+/// controller's number type. Every reported number (the AE lines, the step files, the
+/// figures) is measured here, from rest, so `tuner-host evaluate` and the firmware
+/// reproduce it bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedLoop {
     plant: AnyPlant,
-    route: Route,
     scalar: ScalarKind,
-    /// With carry-over: the plant as the last individual left it, and its measurement.
-    carry: Option<(AnyPlant, Twist<f32>)>,
 }
 
-impl Evaluator {
-    /// An evaluator on `plant` (its parameters as given) and `route`. With `carry_over`,
-    /// each individual starts where the previous one left the robot, so a batch is
-    /// evaluated in order on one thread.
-    pub fn new(plant: AnyPlant, route: Route, scalar: ScalarKind, carry_over: bool) -> Self {
-        let carry = carry_over.then(|| {
-            let mut rest = plant;
-            plant_model::Plant::reset(&mut rest);
-            (rest, Twist::new(0.0, 0.0))
-        });
-        Self {
-            plant,
-            route,
-            scalar,
-            carry,
-        }
+impl ClosedLoop {
+    /// `plant` (its parameters as given) under a controller running on `scalar`.
+    pub fn new(plant: AnyPlant, scalar: ScalarKind) -> Self {
+        Self { plant, scalar }
     }
 
     /// The plant preset (with its parameters).
@@ -146,10 +150,9 @@ impl Evaluator {
         config_for(&self.plant, genome)
     }
 
-    /// Fitness of `config` from rest on `route` (not necessarily the training route).
+    /// Fitness of `config` from rest on `route`.
     pub fn fitness_from_rest(&self, config: &DualPidConfig<f32>, route: &Route) -> Fitness {
-        let mut plant = self.plant;
-        match episode(self.scalar, config, &mut plant, route, Start::Rest, &mut ()) {
+        match self.step_report(config, route) {
             Ok(report) => fitness_of(&report),
             Err(_) => Fitness {
                 linear: UNFIT,
@@ -158,16 +161,93 @@ impl Evaluator {
         }
     }
 
+    /// The episode report of `config` on `route` from rest.
+    ///
+    /// # Errors
+    /// The controller configuration is invalid for the scalar type.
+    pub fn step_report(
+        &self,
+        config: &DualPidConfig<f32>,
+        route: &Route,
+    ) -> Result<EpisodeReport, ConfigError> {
+        let mut plant = self.plant;
+        episode(self.scalar, config, &mut plant, route, Start::Rest, &mut ())
+    }
+
+    /// The step response of `config` on `route` from rest, one sample per 50 Hz period.
+    ///
+    /// # Errors
+    /// The controller configuration is invalid for the scalar type.
+    pub fn step_response(
+        &self,
+        config: &DualPidConfig<f32>,
+        route: &Route,
+    ) -> Result<(EpisodeReport, Vec<Sample>), ConfigError> {
+        let mut samples = Vec::with_capacity(route.len());
+        let mut plant = self.plant;
+        let report = episode(
+            self.scalar,
+            config,
+            &mut plant,
+            route,
+            Start::Rest,
+            &mut |s: &Sample| samples.push(*s),
+        )?;
+        Ok((report, samples))
+    }
+}
+
+/// The training objective of the paper: genomes scored on one plant preset and route, the
+/// same way every time (from rest, or with `--carry-over` where the previous individual
+/// left the robot).
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    closed_loop: ClosedLoop,
+    route: Route,
+    /// With carry-over: the plant as the last individual left it, and its measurement.
+    carry: Option<(AnyPlant, Twist<f32>)>,
+}
+
+impl Evaluator {
+    /// An evaluator on `plant` (its parameters as given) and `route`. With `carry_over`,
+    /// each individual starts where the previous one left the robot, so a batch is
+    /// evaluated in order on one thread.
+    pub fn new(plant: AnyPlant, route: Route, scalar: ScalarKind, carry_over: bool) -> Self {
+        let carry = carry_over.then(|| {
+            let mut rest = plant;
+            plant_model::Plant::reset(&mut rest);
+            (rest, Twist::new(0.0, 0.0))
+        });
+        Self {
+            closed_loop: ClosedLoop::new(plant, scalar),
+            route,
+            carry,
+        }
+    }
+
+    /// The plant and number type the genomes are scored on.
+    pub fn closed_loop(&self) -> &ClosedLoop {
+        &self.closed_loop
+    }
+
     /// Fitness of every genome of `batch` on the training route, in batch order. From
     /// rest, the evaluations are independent and run on the current rayon pool; the result
     /// does not depend on the number of threads.
     pub fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        let closed_loop = self.closed_loop;
         if let Some((plant, measurement)) = &mut self.carry {
             let mut out = Vec::with_capacity(batch.len());
             for genome in batch {
-                let config = config_for(&self.plant, genome);
+                let config = closed_loop.config_for(genome);
                 let start = Start::CarryOver(*measurement);
-                match episode(self.scalar, &config, plant, &self.route, start, &mut ()) {
+                match episode(
+                    closed_loop.scalar,
+                    &config,
+                    plant,
+                    &self.route,
+                    start,
+                    &mut (),
+                ) {
                     Ok(report) => {
                         *measurement = report.final_measurement;
                         if report.diverged {
@@ -186,10 +266,16 @@ impl Evaluator {
             }
             return out;
         }
-        let this = &*self;
+        let route = &self.route;
         batch
             .par_iter()
-            .map(|genome| this.fitness_from_rest(&this.config_for(genome), &this.route))
+            .map(|genome| closed_loop.fitness_from_rest(&closed_loop.config_for(genome), route))
             .collect()
+    }
+}
+
+impl Objective for Evaluator {
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        Evaluator::evaluate(self, batch)
     }
 }

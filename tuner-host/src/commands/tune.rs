@@ -1,15 +1,15 @@
 //! Tuning (`tuner-host` without a subcommand): the paper's experiment presets, the flags
 //! that override them, the run, and its outputs.
 
-use crate::algorithm::Algorithm;
-use crate::cli::{print_stdout, Failure, DEFAULT_SEED};
-use crate::ep::{EpSettings, Mutation};
-use crate::fitness::{Evaluator, ScalarKind};
-use crate::objective::ObjectiveArgs;
-use crate::output;
-use crate::plants::{self, PlantName};
+use crate::evaluation::objective::ObjectiveArgs;
+use crate::evaluation::plants::{self, PlantName};
+use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
+use crate::failure::{print_stdout, Failure};
+use crate::outputs::atomic as output;
+use crate::outputs::{report, run_files};
 use crate::run::{self, RunSettings};
-use crate::search::{Limits, Objective, SearchBox};
+use crate::search::ep::{EpSettings, Mutation};
+use crate::search::{Algorithm, Limits, SearchBox};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plant_model::Route;
@@ -17,6 +17,9 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+
+/// The seed used when `--seed` is not given. Fixed, so the default run is reproducible.
+pub const DEFAULT_SEED: u64 = 20_190_527;
 
 /// Options of a tuning run. `--experiment N` sets the paper's preset; the other flags
 /// override parts of it.
@@ -229,7 +232,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         // A second handler cannot be installed in the same process (tests); ignore that.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let reporter = Evaluator::new(plant, Route::train(), args.scalar, false);
+    let reporter = ClosedLoop::new(plant, args.scalar);
     let mut objective: Box<dyn Objective + Send> = if args.objective.is_paper() {
         Box::new(Evaluator::new(
             plant,
@@ -274,8 +277,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             "interrupted before the first generation; nothing written",
         ));
     };
-    run::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
-    crate::report::write(
+    run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
+    report::write(
         &out,
         &settings,
         args.plant.name(),
@@ -286,11 +289,11 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     .map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
     if let Some(path) = args.emit.as_ref().filter(|_| !result.interrupted) {
-        let file = run::gains_file(&settings, args.plant.name(), &result);
-        run::write_gains(path, &file).map_err(Failure::new)?;
+        let file = run_files::gains_file(&settings, args.plant.name(), &result);
+        run_files::write_gains(path, &file).map_err(Failure::new)?;
     }
     if !args.quiet {
-        let mut text = run::summary_markdown(experiment, &result);
+        let mut text = run_files::summary_markdown(experiment, &result);
         text.push_str(&format!("outputs in {}\n", out.display()));
         match &args.emit {
             Some(path) if result.interrupted => {

@@ -1,8 +1,8 @@
 //! Evolutionary Programming as in the paper (Nyberg, §2.3), with the readings SPEC §1
 //! decides where the paper is silent.
 
+use super::optimizer::{BestPerChannel, Optimizer, TunerRng};
 use crate::genome::{Fitness, Genome};
-use crate::optimizer::{BestPerChannel, Optimizer, TunerRng};
 use rand_distr::{Distribution, Normal, StandardUniform};
 
 /// The paper's stopping rule: stop once the fittest individual's AE is below 0.01 — read

@@ -8,17 +8,15 @@
 //! algorithm of the test AE (linear + angular, the test route is never trained on) and of
 //! the AE on the test route over [`UNSEEN_VARIANTS`] plant variants no run trained on.
 
-use crate::algorithm::Algorithm;
-use crate::cli::Failure;
-use crate::ep::{EpSettings, Mutation};
-use crate::fitness::{Evaluator, ScalarKind};
-use crate::objective::{self, ObjectiveArgs};
-use crate::output;
-use crate::plants::{self, PlantName};
+use crate::evaluation::objective::{self, ObjectiveArgs};
+use crate::evaluation::plants::{self, PlantName};
+use crate::evaluation::{ClosedLoop, ScalarKind};
+use crate::failure::{print_stdout, Failure};
+use crate::outputs::atomic as output;
 use crate::run::{self, RunSettings};
-use crate::search::{Limits, SearchBox};
+use crate::search::ep::{EpSettings, Mutation};
+use crate::search::{Algorithm, Limits, SearchBox};
 use clap::Args;
-use plant_model::Route;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -98,7 +96,7 @@ pub struct CompareRow {
 pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
     let plant = plants::load(args.plant, args.plant_config.as_deref())?;
     let scalar = ScalarKind::F32;
-    let reporter = Evaluator::new(plant, Route::train(), scalar, false);
+    let reporter = ClosedLoop::new(plant, scalar);
     let budget = usize::try_from(args.budget).unwrap_or(usize::MAX);
     // The paper's EP in its experiment-3 settings.
     let ep = EpSettings {
@@ -294,10 +292,11 @@ pub fn command(args: &CompareArgs) -> Result<u8, Failure> {
             .iter()
             .map(|r| (r.algorithm.name().to_string(), r.ae_test.0 + r.ae_test.1))
             .collect();
-        crate::plot::compare_svg(&args.out.join("compare.svg"), &test_ae).map_err(Failure::new)?;
+        crate::outputs::plot::compare_svg(&args.out.join("compare.svg"), &test_ae)
+            .map_err(Failure::new)?;
     }
     if !args.quiet {
-        crate::cli::print_stdout(&format!(
+        print_stdout(&format!(
             "{md}{} runs in {:.1} s; outputs in {}\n",
             rows.len(),
             started.elapsed().as_secs_f64(),

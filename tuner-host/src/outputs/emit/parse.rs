@@ -1,7 +1,8 @@
 //! Reading a gains file back, strictly.
 
+use super::file::{GainsFile, ParseError, Provenance};
 use super::render::{literal, render, type_name, HEADER, I16F16_PATH};
-use super::{GainsFile, ParseError, Provenance, ScalarKind};
+use crate::evaluation::ScalarKind;
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig};

@@ -1,0 +1,71 @@
+//! `--plot`: the paper's three figures of a run, and the comparison's box plot, as SVG.
+//!
+//! - `params.svg`: the six gains of the best individual over generations;
+//! - `ae.svg`: the best AE per channel over generations, with the population's
+//!   min–median–max;
+//! - `step.svg`: desired against measured velocity on the train and test routes, the
+//!   command on a second axis, rise time, overshoot and steady-state error marked;
+//! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`).
+//!
+//! Every figure is rendered into a string with plotters' SVG backend and written
+//! atomically. Text is measured with the DejaVu Sans the crate carries (registered with
+//! plotters' `ab_glyph` text), so plotting needs no system font and no C library; the SVG
+//! names the `sans-serif` family, which every viewer has. Colours are the Okabe–Ito
+//! palette, which stays distinct under the common colour-vision deficiencies. No timestamp
+//! or other run-time detail goes in: the same run gives the same bytes.
+
+mod axis;
+mod canvas;
+mod compare;
+mod generations;
+mod step;
+
+pub use compare::{compare_svg, compare_svg_string};
+pub use generations::{ae_svg, best_gains_per_generation, params_svg};
+pub use step::{step_svg, StepPanel};
+
+pub use canvas::PlotError;
+
+use super::atomic as output;
+use crate::evaluation::ClosedLoop;
+use crate::run::RunResult;
+use plant_model::Route;
+use std::path::Path;
+
+/// Writes `params.svg`, `ae.svg` and `step.svg` of `result` into `dir` (which exists).
+/// The step responses are re-run from rest on `closed_loop`, as `step_*.csv` are.
+///
+/// # Errors
+/// The first figure that could not be drawn or written.
+pub fn write_run_figures(
+    dir: &Path,
+    closed_loop: &ClosedLoop,
+    result: &RunResult,
+) -> Result<(), PlotError> {
+    output::write_text(&dir.join("params.svg"), &params_svg(&result.history)?)?;
+    output::write_text(&dir.join("ae.svg"), &ae_svg(&result.history)?)?;
+    let (train_route, test_route) = (Route::train(), Route::test());
+    let response = |route: &Route| {
+        closed_loop
+            .step_response(&result.config, route)
+            .map_err(|e| PlotError::Draw(format!("the best configuration is invalid: {e}")))
+    };
+    let (train_report, train_samples) = response(&train_route)?;
+    let (test_report, test_samples) = response(&test_route)?;
+    let svg = step_svg(
+        &StepPanel {
+            route_name: "train",
+            route: &train_route,
+            report: &train_report,
+            samples: &train_samples,
+        },
+        &StepPanel {
+            route_name: "test",
+            route: &test_route,
+            report: &test_report,
+            samples: &test_samples,
+        },
+    )?;
+    output::write_text(&dir.join("step.svg"), &svg)?;
+    Ok(())
+}

@@ -1,0 +1,196 @@
+//! The files of a run's output directory (`generations.csv`, `summary.csv`, `summary.md`,
+//! `step_train.csv`, `step_test.csv`, SPEC §5) and the gains file's contents.
+
+use super::atomic::{self, OutputError};
+use super::emit::{self, GainsFile, Provenance};
+use crate::evaluation::ClosedLoop;
+use crate::genome::Channel;
+use crate::run::{RunResult, RunSettings};
+use plant_model::{Route, Sample};
+use std::path::Path;
+
+/// The gains file of a run.
+pub fn gains_file(settings: &RunSettings, plant: &str, result: &RunResult) -> GainsFile {
+    GainsFile {
+        provenance: Provenance {
+            command: settings.command.clone(),
+            experiment: settings.experiment,
+            algorithm: settings.algorithm.clone(),
+            seed: settings.seed,
+            generations: result.history.len(),
+            population: settings.population,
+        },
+        plant: plant.to_string(),
+        scalar: settings.scalar,
+        ae_train: result.ae_train,
+        ae_test: result.ae_test,
+        config: result.config,
+    }
+}
+
+/// Columns of `step_*.csv`.
+pub const STEP_HEADER: [&str; 7] = [
+    "t",
+    "setpoint_linear",
+    "measured_linear",
+    "command_linear",
+    "setpoint_angular",
+    "measured_angular",
+    "command_angular",
+];
+
+/// Writes a step response as CSV.
+///
+/// # Errors
+/// As [`atomic::write_atomic`].
+pub fn write_step_csv(path: &Path, samples: &[Sample]) -> Result<(), OutputError> {
+    atomic::write_csv(
+        path,
+        &STEP_HEADER,
+        samples.iter().map(|s| {
+            // Time on the 50 Hz grid (0.02 s), printed as such rather than as the f32
+            // product (0.060000002); every signal in shortest round-trip form.
+            let signals = [
+                s.setpoint.linear,
+                s.measurement.linear,
+                s.command.linear,
+                s.setpoint.angular,
+                s.measurement.angular,
+                s.command.angular,
+            ];
+            std::iter::once(format!("{:.2}", s.t_s))
+                .chain(signals.map(|v| format!("{v:?}")))
+                .collect::<Vec<_>>()
+        }),
+    )
+}
+
+/// Columns of `generations.csv`.
+pub const GENERATIONS_HEADER: [&str; 12] = [
+    "generation",
+    "individual",
+    "kp_linear",
+    "ki_linear",
+    "kd_linear",
+    "kp_angular",
+    "ki_angular",
+    "kd_angular",
+    "ae_linear",
+    "ae_angular",
+    "best_linear",
+    "best_angular",
+];
+
+/// The paper's Table 3 for one experiment, as markdown.
+pub fn summary_markdown(experiment: u8, result: &RunResult) -> String {
+    let mut md = String::from(
+        "| Experiment | Type | k_p | k_i | k_d | AE train | AE test |\n|---|---|---|---|---|---|---|\n",
+    );
+    for channel in Channel::BOTH {
+        let g = result.best.gains(channel);
+        let name = match channel {
+            Channel::Linear => "Linear",
+            Channel::Angular => "Angular",
+        };
+        md.push_str(&format!(
+            "| {experiment} | {name} | {:.2e} | {:.2e} | {:.2e} | {:.4} | {:.4} |\n",
+            g.kp,
+            g.ki,
+            g.kd,
+            result.ae_train.of(channel),
+            result.ae_test.of(channel)
+        ));
+    }
+    md
+}
+
+/// Writes `generations.csv`, `summary.csv`, `summary.md`, `step_train.csv` and
+/// `step_test.csv` into `dir` (created if needed).
+///
+/// # Errors
+/// The first file that could not be written.
+pub fn write_outputs(
+    dir: &Path,
+    settings: &RunSettings,
+    closed_loop: &ClosedLoop,
+    result: &RunResult,
+) -> Result<(), OutputError> {
+    atomic::create_dir(dir)?;
+    let rows = result.history.iter().enumerate().flat_map(|(gi, gen)| {
+        gen.individuals
+            .iter()
+            .enumerate()
+            .map(move |(ii, (genome, fit))| {
+                let mut row = vec![gi.to_string(), ii.to_string()];
+                row.extend(genome.0.iter().map(|v| format!("{:?}", *v as f32)));
+                row.extend(
+                    [
+                        fit.linear,
+                        fit.angular,
+                        gen.best_so_far.linear,
+                        gen.best_so_far.angular,
+                    ]
+                    .map(|v| format!("{v:?}")),
+                );
+                row
+            })
+    });
+    atomic::write_csv(&dir.join("generations.csv"), &GENERATIONS_HEADER, rows)?;
+    let summary_rows = Channel::BOTH.map(|channel| {
+        let g = result.best.gains(channel);
+        vec![
+            settings.experiment.to_string(),
+            channel.name().to_string(),
+            format!("{:?}", g.kp),
+            format!("{:?}", g.ki),
+            format!("{:?}", g.kd),
+            format!("{:?}", result.ae_train.of(channel)),
+            format!("{:?}", result.ae_test.of(channel)),
+        ]
+    });
+    atomic::write_csv(
+        &dir.join("summary.csv"),
+        &[
+            "experiment",
+            "channel",
+            "kp",
+            "ki",
+            "kd",
+            "ae_train",
+            "ae_test",
+        ],
+        summary_rows,
+    )?;
+    atomic::write_text(
+        &dir.join("summary.md"),
+        &format!(
+            "{}\nseed {}, {}, {} generations of {}\n",
+            summary_markdown(settings.experiment, result),
+            settings.seed,
+            settings.algorithm,
+            result.history.len(),
+            settings.population
+        ),
+    )?;
+    for (name, route) in [
+        ("step_train.csv", Route::train()),
+        ("step_test.csv", Route::test()),
+    ] {
+        // The best config was already built once, so a ConfigError cannot happen here;
+        // writing an empty response would still be honest about it.
+        let samples = closed_loop
+            .step_response(&result.config, &route)
+            .map(|(_, s)| s)
+            .unwrap_or_default();
+        write_step_csv(&dir.join(name), &samples)?;
+    }
+    Ok(())
+}
+
+/// Writes the gains file atomically.
+///
+/// # Errors
+/// As [`atomic::write_atomic`].
+pub fn write_gains(path: &Path, file: &GainsFile) -> Result<(), OutputError> {
+    atomic::write_text(path, &emit::render(file))
+}
