@@ -37,6 +37,9 @@ fn sample_file(scalar: ScalarKind) -> String {
             angular: 0.05,
         },
         config: DualPidConfig { linear, angular },
+        // The verdict's header lines are comments: they must not break the build.
+        warnings: vec!["linear velocity oscillates: up to ±0.2 m/s `tuner-host`".into()],
+        notes: vec!["the test route's step 2 is out of reach".into()],
     })
 }
 

@@ -18,7 +18,13 @@ export CARGO_TERM_COLOR=never
 step() { printf '\n--- firmware: %s\n' "$*"; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-tuner="$root/target/release/tuner-host"
+# Where cargo puts the builds of the workspace whose manifest is $1 (CARGO_TARGET_DIR, a
+# config file, or its target/): cargo says, so no path is assumed.
+target_dir() {
+    cargo metadata --format-version 1 --no-deps --manifest-path "$1" |
+        sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p'
+}
+tuner="$(target_dir "$root/Cargo.toml")/release/tuner-host"
 
 step "tuner-host (release)"
 (cd "$root" && cargo build --release -p tuner-host)

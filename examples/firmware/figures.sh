@@ -16,8 +16,19 @@ set -euo pipefail
 cd "$(dirname "$0")"
 NM=${NM:-arm-none-eabi-nm}
 SIZE=${SIZE:-arm-none-eabi-size}
-m4=target/thumbv7em-none-eabihf/release
-m0=target/thumbv6m-none-eabi/release
+# Where cargo puts the builds of the workspace whose manifest is $1 (CARGO_TARGET_DIR, a
+# config file, or its target/): cargo says, so no path is assumed.
+target_dir() {
+    cargo metadata --format-version 1 --no-deps --manifest-path "$1" |
+        sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p'
+}
+target=$(target_dir Cargo.toml)
+m4=$target/thumbv7em-none-eabihf/release
+m0=$target/thumbv6m-none-eabi/release
+# Every binary first: a missing build is one line, not a table of zeros.
+for elf in "$m4/firmware" "$m4/control_loop" "$m0/firmware" "$m0/control_loop"; do
+    [ -f "$elf" ] || { echo "figures.sh: no $elf: build both targets' release binaries first (ci.sh does)" >&2; exit 1; }
+done
 
 echo "flash = text + data, static RAM = data + bss (the stack comes on top):"
 "$SIZE" "$m4/firmware" "$m4/control_loop" "$m0/firmware" "$m0/control_loop"

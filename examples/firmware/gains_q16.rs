@@ -8,6 +8,7 @@
 // population: 20
 // AE train: linear=0.011862509 angular=0.013684675
 // AE test: linear=0.06446663 angular=0.013867904
+// note: the test route's step 2 asks for 0.7 m/s with 0.7 rad/s: the husky plant cannot reach it with the command held at its limit (linear error stays 0.098 m/s); a fact about the route, not the gains
 
 /// Sample time the gains were tuned for, in seconds: the period to run the loop at
 /// (`CONFIG` holds its `I16F16` rounding, as the tuner's controller did).

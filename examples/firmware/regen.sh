@@ -11,7 +11,13 @@
 # checked-in files. Needs `cargo build --release -p tuner-host` first.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-tuner="$root/target/release/tuner-host"
+# Where cargo puts the builds of the workspace whose manifest is $1 (CARGO_TARGET_DIR, a
+# config file, or its target/): cargo says, so no path is assumed.
+target_dir() {
+    cargo metadata --format-version 1 --no-deps --manifest-path "$1" |
+        sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p'
+}
+tuner="$(target_dir "$root/Cargo.toml")/release/tuner-host"
 mkdir -p "${1:-$root}"
 dest=$(cd "${1:-$root}" && pwd)
 [ -x "$tuner" ] || { echo "regen.sh: build tuner-host first: cargo build --release -p tuner-host" >&2; exit 1; }

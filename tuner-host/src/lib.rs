@@ -16,6 +16,7 @@
 //! - [`search`]: the one driver loop and every algorithm behind one
 //!   [`search::Optimizer`] (a new search goes here);
 //! - [`run`]: a search, then its winner re-measured on the paper's train and test routes;
+//! - [`verdict`]: what a user should doubt in that winner (SPEC §9): warnings and notes;
 //! - [`outputs`]: the run's files, the emitted gains file, figures and `report.md`, all
 //!   written atomically (a new output file goes here);
 //! - [`commands`]: one file per subcommand, options beside the code (a new subcommand
@@ -30,6 +31,8 @@ pub mod evaluation;
 pub mod search;
 
 pub mod run;
+
+pub mod verdict;
 
 pub mod outputs;
 

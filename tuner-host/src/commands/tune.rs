@@ -10,6 +10,7 @@ use crate::outputs::{report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
 use crate::search::{Algorithm, Limits, SearchBox};
+use crate::verdict;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plant_model::Route;
@@ -80,9 +81,26 @@ pub struct TuneArgs {
     /// `step.svg` (embedded in `report.md`).
     #[arg(long)]
     pub plot: bool,
-    /// No progress bar and no table on stdout (errors are still printed).
+    /// No progress bar and no table on stdout (errors, warnings and notes are still
+    /// printed).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Make any warning of the verdict an error: exit 1 and no gains file emitted (the
+    /// output directory is still written, its `report.md` saying why).
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// The command that runs the SIMC baseline on the same plant and scalar as `args`.
+fn baseline_command(args: &TuneArgs) -> String {
+    let mut command = format!("tuner-host --algorithm simc --plant {}", args.plant.name());
+    if let Some(config) = &args.plant_config {
+        command.push_str(&format!(" --plant-config {}", config.display()));
+    }
+    if args.scalar != ScalarKind::F32 {
+        command.push_str(&format!(" --scalar {}", args.scalar.name()));
+    }
+    command
 }
 
 /// The paper's presets: (mutation, population), 100 generations.
@@ -277,6 +295,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             "interrupted before the first generation; nothing written",
         ));
     };
+    let verdict = verdict::judge(&reporter, &result.config, &baseline_command(args));
+    let refused = args.strict && !verdict.warnings.is_empty();
     run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
     report::write(
         &out,
@@ -284,12 +304,17 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         args.plant.name(),
         &reporter,
         &result,
+        &verdict,
         args.plot,
     )
     .map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
-    if let Some(path) = args.emit.as_ref().filter(|_| !result.interrupted) {
-        let file = run_files::gains_file(&settings, args.plant.name(), &result);
+    let emit = args
+        .emit
+        .as_ref()
+        .filter(|_| !result.interrupted && !refused);
+    if let Some(path) = emit {
+        let file = run_files::gains_file(&settings, args.plant.name(), &result, &verdict);
         run_files::write_gains(path, &file).map_err(Failure::new)?;
     }
     if !args.quiet {
@@ -299,10 +324,26 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             Some(path) if result.interrupted => {
                 text.push_str(&format!("interrupted: {} not written\n", path.display()));
             }
+            Some(path) if refused => {
+                text.push_str(&format!("--strict: {} not written\n", path.display()));
+            }
             Some(path) => text.push_str(&format!("gains written to {}\n", path.display())),
             None => {}
         }
         print_stdout(&text)?;
+    }
+    for line in verdict.lines() {
+        eprintln!("{line}");
+    }
+    if refused {
+        return Err(Failure::new(format!(
+            "--strict: {} warning{} on the result{}",
+            verdict.warnings.len(),
+            if verdict.warnings.len() == 1 { "" } else { "s" },
+            args.emit
+                .as_ref()
+                .map_or_else(String::new, |p| format!("; {} not written", p.display()))
+        )));
     }
     if result.interrupted {
         eprintln!(

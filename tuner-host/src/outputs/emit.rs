@@ -62,6 +62,8 @@ mod tests {
                 angular: 3.4e38,
             },
             config: DualPidConfig { linear, angular },
+            warnings: vec!["linear velocity oscillates".into()],
+            notes: Vec::new(),
         }
     }
 
@@ -138,6 +140,23 @@ mod tests {
         // An f32 literal in an I16F16 file.
         let text = render(&file).replace("I16F16::from_bits(1311)", "0.02");
         assert!(parse(&text).is_err());
+    }
+
+    #[test]
+    fn warning_and_note_lines_follow_the_ae_lines_and_round_trip() {
+        let file = GainsFile {
+            warnings: vec!["one".into(), "two".into()],
+            notes: vec!["a fact".into()],
+            ..sample()
+        };
+        let text = render(&file);
+        assert!(text.contains(
+            "\n// AE test: linear=0.1 angular=3.4e38\n// warning: one\n// warning: two\n// note: a fact\n"
+        ));
+        assert_eq!(parse(&text), Ok(file));
+        // A line removed leaves a file that says less; a mangled one is rejected.
+        assert!(parse(&text.replace("// warning: two\n", "")).is_ok_and(|f| f.warnings.len() == 1));
+        assert!(parse(&text.replace("// warning: two\n", "// warning:two\n")).is_err());
     }
 
     #[test]

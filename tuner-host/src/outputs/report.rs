@@ -7,6 +7,7 @@ use super::run_files;
 use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
+use crate::verdict::Verdict;
 use plant_model::{EpisodeReport, Route};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -21,12 +22,41 @@ const FIGURES: [(&str, &str); 3] = [
     ("step.svg", "Step response, train and test routes"),
 ];
 
+/// The "Verdict" section of `report.md` (SPEC §9).
+pub fn verdict_markdown(verdict: &Verdict) -> String {
+    let mut md = String::from(
+        "## Verdict\n\nThe winner re-run from rest on the train and test routes: a sustained \
+         oscillation in a step's last second (at least two swings through the mean beyond ±1 % of \
+         the step, at least ±0.005, a half peak-to-peak over 2 % of the step, at least 0.01, and \
+         not dying out), a steady-state error above 2 % of the step (at least \
+         0.01) with the command not held at its limit, and an AE more than 20 % worse than the \
+         SIMC rule's from its step test on the same plant are warnings.\n\n",
+    );
+    if verdict.warnings.is_empty() {
+        md.push_str("No warning.\n");
+    }
+    for line in verdict.lines() {
+        let _ = writeln!(md, "- {line}");
+    }
+    if let Some((train, test)) = verdict.baseline {
+        let _ = writeln!(
+            md,
+            "\nSIMC baseline (step test, same plant and scalar): AE (linear + angular) {:.4} on the train route, {:.4} on the test route.",
+            train.total(),
+            test.total()
+        );
+    }
+    md.push('\n');
+    md
+}
+
 /// The text of `report.md`. `steps` are the step responses' metrics by route name;
 /// `figures` says whether the SVGs were written beside it.
 pub fn markdown(
     settings: &RunSettings,
     plant: &str,
     result: &RunResult,
+    verdict: &Verdict,
     steps: &[(&str, &EpisodeReport)],
     figures: bool,
 ) -> String {
@@ -62,7 +92,9 @@ pub fn markdown(
     );
     md.push_str("## Result\n\nThe paper's Table 3 for this run (AE = mean |error| on the route, from rest; linear in m/s, angular in rad/s):\n\n");
     md.push_str(&run_files::summary_markdown(settings.experiment, result));
-    md.push_str("\n## Figures\n\n");
+    md.push('\n');
+    md.push_str(&verdict_markdown(verdict));
+    md.push_str("## Figures\n\n");
     if figures {
         for (file, alt) in FIGURES {
             let _ = writeln!(md, "![{alt}]({file})\n");
@@ -114,6 +146,7 @@ pub fn write(
     plant: &str,
     closed_loop: &ClosedLoop,
     result: &RunResult,
+    verdict: &Verdict,
     plot: bool,
 ) -> Result<(), PlotError> {
     if plot {
@@ -130,7 +163,7 @@ pub fn write(
     let steps: Vec<(&str, &EpisodeReport)> = steps.iter().map(|(n, r)| (*n, r)).collect();
     output::write_text(
         &dir.join("report.md"),
-        &markdown(settings, plant, result, &steps, plot),
+        &markdown(settings, plant, result, verdict, &steps, plot),
     )?;
     Ok(())
 }

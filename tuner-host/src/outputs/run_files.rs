@@ -6,11 +6,17 @@ use super::emit::{self, GainsFile, Provenance};
 use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
+use crate::verdict::Verdict;
 use plant_model::{Route, Sample};
 use std::path::Path;
 
-/// The gains file of a run.
-pub fn gains_file(settings: &RunSettings, plant: &str, result: &RunResult) -> GainsFile {
+/// The gains file of a run, with its verdict's warnings and notes in the header.
+pub fn gains_file(
+    settings: &RunSettings,
+    plant: &str,
+    result: &RunResult,
+    verdict: &Verdict,
+) -> GainsFile {
     GainsFile {
         provenance: Provenance {
             command: settings.command.clone(),
@@ -25,6 +31,8 @@ pub fn gains_file(settings: &RunSettings, plant: &str, result: &RunResult) -> Ga
         ae_train: result.ae_train,
         ae_test: result.ae_test,
         config: result.config,
+        warnings: verdict.warnings.clone(),
+        notes: verdict.notes.clone(),
     }
 }
 

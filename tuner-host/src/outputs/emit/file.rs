@@ -41,6 +41,10 @@ pub struct GainsFile {
     /// `SAMPLE_TIME_S` value for a sample time that rounds to the same bits, and the exact
     /// value of the constant for every other field.
     pub config: DualPidConfig<f32>,
+    /// The verdict's warnings on the gains (SPEC §9), one `// warning: ` header line each.
+    pub warnings: Vec<String>,
+    /// The verdict's notes (facts about the routes), one `// note: ` header line each.
+    pub notes: Vec<String>,
 }
 
 /// Why a file is not a gains file this version of `tuner-host` wrote.

@@ -162,6 +162,16 @@ fn pid_block(
     Ok(c)
 }
 
+/// The values of the header's comment lines that start with `prefix`, in order (the header
+/// ends at the first line that is not a `//` comment).
+fn header_lines(text: &str, prefix: &str) -> Vec<String> {
+    text.lines()
+        .take_while(|l| l.starts_with("//"))
+        .filter_map(|l| l.strip_prefix(prefix))
+        .map(str::to_string)
+        .collect()
+}
+
 /// Reads a file that [`render`] wrote.
 ///
 /// # Errors
@@ -223,6 +233,8 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
             linear: pid_block(text, kind, "linear", linear, sample_time_s)?,
             angular: pid_block(text, kind, "angular", angular, sample_time_s)?,
         },
+        warnings: header_lines(text, "// warning: "),
+        notes: header_lines(text, "// note: "),
     };
     let again = render(&file);
     if again != text {
