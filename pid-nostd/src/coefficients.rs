@@ -21,13 +21,14 @@ pub(crate) enum Windup {
 /// store-to-load forwarding then stalls every update (measured: about 2× slower on x86-64).
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
-pub(crate) struct Coefficients<T> {
+pub(crate) struct Coefficients<T: Scalar> {
+    /// `ki · h`, exact in the accumulator type (see [`Scalar::Accumulator`]). First, as
+    /// the accumulator of fixed point is 8-byte aligned: no padding before it.
+    pub(crate) bi: T::Accumulator,
     pub(crate) kp: T,
     /// `Tf / (Tf + h)`
     pub(crate) ad: T,
     pub(crate) setpoint_weight: T,
-    /// `ki · h`
-    pub(crate) bi: T,
     pub(crate) feed_forward: T,
     /// `kd / (Tf + h)`
     pub(crate) bd: T,
@@ -85,11 +86,16 @@ pub(crate) fn gain_coefficients<T: Scalar>(
     gains: &Gains<T>,
     sample_time_s: T,
     derivative_filter_s: T,
-) -> Result<(T, T, T), ConfigError> {
+) -> Result<(T, T::Accumulator, T), ConfigError> {
     let kp = non_negative(gains.kp, "kp")?;
     let ki = non_negative(gains.ki, "ki")?;
     let kd = non_negative(gains.kd, "kd")?;
-    let bi = ki.mul_sat(sample_time_s);
+    // Exact on fixed point (so it never quantises to 0 for ki > 0); on floating point
+    // it can overflow, and an infinite step would only ever be held as non-finite.
+    let bi = ki.mul_accumulate(sample_time_s);
+    if !T::from_accumulator(bi).is_finite() {
+        return Err(ConfigError::Overflow("ki * sample_time_s"));
+    }
     let bd = kd
         .checked_div(derivative_filter_s.add_sat(sample_time_s))
         .ok_or(ConfigError::Overflow(
@@ -122,11 +128,23 @@ impl<T: Scalar> Coefficients<T> {
                 // Past h/Tt = 1 the correction overshoots the limit and the output chatters
                 // around it; Tt < h therefore acts as Tt = h (back to the limit in one step).
                 let gain = h.checked_div(tt).map_or(T::ONE, |gain| gain.min_of(T::ONE));
+                if gain == T::ZERO {
+                    // Fixed point: Tt so long that h/Tt is under one LSB; tracking would
+                    // silently do nothing.
+                    return Err(ConfigError::Vanishes("sample_time_s / tracking_time_s"));
+                }
                 (Windup::BackCalculation, gain)
             }
         };
         let (max_step, rate_limited) = match config.output_rate_limit {
-            Some(rate) => (positive(rate, "output_rate_limit")?.mul_sat(h), true),
+            Some(rate) => {
+                let max_step = positive(rate, "output_rate_limit")?.mul_sat(h);
+                if max_step == T::ZERO {
+                    // A step under one LSB: the output could never move.
+                    return Err(ConfigError::Vanishes("output_rate_limit * sample_time_s"));
+                }
+                (max_step, true)
+            }
             None => (T::ZERO, false),
         };
         Ok(Self {

@@ -208,6 +208,10 @@ pub enum ConfigError {
     /// A precomputed coefficient does not fit the scalar type (fixed point only), e.g. a
     /// derivative gain too large for `kd / sample_time_s` in `I16F16`.
     Overflow(&'static str),
+    /// The named coefficient is positive but rounds to zero in the scalar type (fixed
+    /// point), so the feature it drives would silently do nothing: e.g. `h / Tt` of
+    /// back-calculation for `Tt` = 2000 s at 50 Hz in `I16F16`.
+    Vanishes(&'static str),
 }
 
 impl fmt::Display for ConfigError {
@@ -219,6 +223,7 @@ impl fmt::Display for ConfigError {
             Self::Negative(name) => ("", name, " must not be negative"),
             Self::InvertedLimits(what) => ("inverted limits: ", what, ""),
             Self::Overflow(name) => ("", name, " does not fit the scalar type"),
+            Self::Vanishes(name) => ("", name, " rounds to zero in the scalar type"),
         };
         f.write_str(before)?;
         f.write_str(name)?;

@@ -46,7 +46,7 @@ impl<T> DualPidConfig<T> {
 
 /// Two independent PID loops, linear and angular, updated together.
 #[derive(Clone, Copy, Debug)]
-pub struct DualPid<T> {
+pub struct DualPid<T: Scalar> {
     /// The linear-velocity loop.
     pub linear: Pid<T>,
     /// The angular-velocity loop.

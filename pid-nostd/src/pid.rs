@@ -16,7 +16,11 @@
 //! ```
 //!
 //! The integral is stored as the I *term* (already multiplied by `ki`), so changing `ki`
-//! never makes the output jump.
+//! never makes the output jump. On fixed point it is accumulated in a type twice as wide
+//! with twice the fractional bits ([`Scalar::Accumulator`], `I32F32` for `I16F16`), with
+//! `ki·h` exact in it: a step `ki·h·e` under one LSB of the scalar is neither lost nor
+//! rounded to a whole LSB, so a slow integral settles without a one-sided offset. The
+//! output reads the integral rounded to the nearest scalar.
 
 use crate::coefficients::{gain_coefficients, Coefficients, Windup};
 use crate::{ConfigError, DerivativeOn, Gains, PidConfig, Scalar};
@@ -54,10 +58,11 @@ pub struct Terms<T> {
 /// - Before the first update the "previous output" is 0 limited into the output range.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)] // field order matters, see `Coefficients`
-pub struct Pid<T> {
+pub struct Pid<T: Scalar> {
     c: Coefficients<T>,
-    /// The I term for the next update.
-    integral: T,
+    /// The I term for the next update, in the wide accumulator of fixed point (see
+    /// [`Scalar::Accumulator`]): steps under one LSB of `T` add up instead of being lost.
+    integral: T::Accumulator,
     /// The filtered D term of the last update.
     derivative: T,
     /// `b·r − y` at the last update: P telemetry and bumpless `kp` changes.
@@ -100,7 +105,7 @@ impl<T: Scalar> Pid<T> {
         let c = Coefficients::from_config(&config)?;
         let mut pid = Self {
             c,
-            integral: T::ZERO,
+            integral: T::ZERO.to_accumulator(),
             integral_used: T::ZERO,
             derivative: T::ZERO,
             previous_d_input: T::ZERO,
@@ -148,42 +153,48 @@ impl<T: Scalar> Pid<T> {
         // beside it: the chain from one sample's integral to the next is what bounds the
         // speed of a loop of updates.
         let rest = p.add_sat(derivative).add_sat(ff);
-        let unlimited = rest.add_sat(self.integral);
+        let integral_term = T::from_accumulator(self.integral);
+        let unlimited = rest.add_sat(integral_term);
         let (lo, hi) = self.output_bounds();
         let output = unlimited.clamp_to(lo, hi);
 
-        let step = c.bi.mul_sat(error);
+        let step = T::accumulator_mul(c.bi, error);
+        let zero = T::ZERO.to_accumulator();
         let integral = match c.windup {
-            Windup::None => self.integral.add_sat(step),
+            Windup::None => T::accumulator_add(self.integral, step),
             Windup::Conditional => {
                 // Freeze only the steps that push further into the limit that is active.
-                let pushes_up = unlimited > hi && step > T::ZERO;
-                let pushes_down = unlimited < lo && step < T::ZERO;
+                let pushes_up = unlimited > hi && step > zero;
+                let pushes_down = unlimited < lo && step < zero;
                 if pushes_up || pushes_down {
                     self.integral
                 } else {
-                    self.integral.add_sat(step)
+                    T::accumulator_add(self.integral, step)
                 }
             }
             // `u − v` is taken in the integral's own terms, `clamp(I, lo − rest, hi − rest) − I`
             // (equal in exact arithmetic), so the integral does not wait for the output.
             // Without integral action (ki = 0) there is nothing to wind up, and tracking
             // would only leave a P or PD controller with a lasting bias: no tracking then.
-            Windup::BackCalculation if c.bi != T::ZERO => {
-                let tracked = self.integral.clamp_to(lo.sub_sat(rest), hi.sub_sat(rest));
-                let excess = tracked.sub_sat(self.integral);
-                self.integral
-                    .add_sat(step)
-                    .add_sat(c.tracking_gain.mul_sat(excess))
+            Windup::BackCalculation if c.bi != zero => {
+                let tracked = integral_term.clamp_to(lo.sub_sat(rest), hi.sub_sat(rest));
+                let excess = tracked.sub_sat(integral_term);
+                T::accumulator_add(
+                    T::accumulator_add(self.integral, step),
+                    c.tracking_gain.mul_accumulate(excess),
+                )
             }
             Windup::BackCalculation => self.integral,
-        }
-        .clamp_to(c.integral_min, c.integral_max);
+        };
+        let integral = clamp_accumulator::<T>(integral, c.integral_min, c.integral_max);
 
-        if !(unlimited.is_finite() && derivative.is_finite() && integral.is_finite()) {
+        if !(unlimited.is_finite()
+            && derivative.is_finite()
+            && T::from_accumulator(integral).is_finite())
+        {
             return self.last_output;
         }
-        self.integral_used = self.integral;
+        self.integral_used = integral_term;
         self.integral = integral;
         self.derivative = derivative;
         self.previous_d_input = d_input;
@@ -239,7 +250,7 @@ impl<T: Scalar> Pid<T> {
             return self.last_output;
         }
         self.integral_used = integral;
-        self.integral = integral;
+        self.integral = integral.to_accumulator();
         self.derivative = derivative;
         self.previous_d_input = d_input;
         self.has_previous = true;
@@ -302,8 +313,9 @@ impl<T: Scalar> Pid<T> {
     /// ```
     pub fn reset(&mut self) {
         let c = &self.c;
-        self.integral = T::ZERO.clamp_to(c.integral_min, c.integral_max);
-        self.integral_used = self.integral;
+        let integral = T::ZERO.clamp_to(c.integral_min, c.integral_max);
+        self.integral = integral.to_accumulator();
+        self.integral_used = integral;
         self.derivative = T::ZERO;
         self.previous_d_input = T::ZERO;
         self.proportional_input = T::ZERO;
@@ -346,13 +358,14 @@ impl<T: Scalar> Pid<T> {
             let old_p = self.c.kp.mul_sat(self.proportional_input);
             let new_p = kp.mul_sat(self.proportional_input);
             let shift = old_p.sub_sat(new_p);
-            let integral = self
-                .integral
-                .add_sat(shift)
-                .clamp_to(self.c.integral_min, self.c.integral_max);
+            let integral = clamp_accumulator::<T>(
+                T::accumulator_add(self.integral, shift.to_accumulator()),
+                self.c.integral_min,
+                self.c.integral_max,
+            );
             // Telemetry: the last output re-split under the new kp, so the terms still add up.
             let integral_used = self.integral_used.add_sat(shift);
-            if !(integral.is_finite() && integral_used.is_finite()) {
+            if !(T::from_accumulator(integral).is_finite() && integral_used.is_finite()) {
                 return Err(ConfigError::NonFinite("integral after the gain change"));
             }
             self.integral = integral;
@@ -398,11 +411,24 @@ impl<T: Scalar> Pid<T> {
 
     /// The integral term the next update starts from (in output units).
     pub fn integral(&self) -> T {
-        self.integral
+        T::from_accumulator(self.integral)
     }
 
     /// The last output returned (0 limited into the output range before the first update).
     pub fn last_output(&self) -> T {
         self.last_output
+    }
+}
+
+/// `value` limited to `[lo, hi]` in the accumulator type, with [`Scalar::clamp_to`]'s rules
+/// (never panics; NaN stays NaN, so the finiteness check that follows catches it).
+#[inline]
+fn clamp_accumulator<T: Scalar>(value: T::Accumulator, lo: T, hi: T) -> T::Accumulator {
+    let (lo, hi) = (lo.to_accumulator(), hi.to_accumulator());
+    let raised = if lo > value { lo } else { value };
+    if hi < raised {
+        hi
+    } else {
+        raised
     }
 }

@@ -59,6 +59,31 @@ pub trait Scalar: Copy + PartialOrd + Debug + sealed::Sealed {
     /// `false` for NaN and the infinities; always `true` on fixed point.
     fn is_finite(self) -> bool;
 
+    /// The type the controller's integral is accumulated in: the type itself on floating
+    /// point, and on fixed point a 2×-wide type with twice the fractional bits (`I32F32`
+    /// for `I16F16`, `I64F64` for `I32F32`, `I16F48` for `I8F24`, `I40F24` for `I20F12`).
+    ///
+    /// Why: an integral step `ki·h·e` is often far below one LSB of the scalar (ki = 2 at
+    /// 50 Hz and e = 10⁻⁴ is 0.26 LSB of `I16F16`). Stored in the scalar itself, each step
+    /// would be truncated (or rounded), so a slow integral stops short with a one-sided
+    /// offset. In the wide type `ki·h` is exact and each step is rounded to 2⁻³² (for
+    /// `I16F16`), so the integral moves by the true sum of its steps, as MCU DSP libraries
+    /// accumulate in 64 bits. Its value never leaves the scalar's range (the integrator
+    /// limits are scalars).
+    type Accumulator: Copy + PartialOrd + Debug;
+    /// `self` in the accumulator type (exact).
+    fn to_accumulator(self) -> Self::Accumulator;
+    /// An accumulator rounded to the nearest scalar (saturating on fixed point).
+    fn from_accumulator(accumulator: Self::Accumulator) -> Self;
+    /// `self * rhs` in the accumulator type: exact on fixed point, the plain product on
+    /// floating point.
+    fn mul_accumulate(self, rhs: Self) -> Self::Accumulator;
+    /// `accumulator * rhs`, rounded to the accumulator's resolution and saturating on
+    /// fixed point; the plain product on floating point.
+    fn accumulator_mul(accumulator: Self::Accumulator, rhs: Self) -> Self::Accumulator;
+    /// `a + b` in the accumulator type, saturating on fixed point.
+    fn accumulator_add(a: Self::Accumulator, b: Self::Accumulator) -> Self::Accumulator;
+
     /// The smaller of two values (the first if they compare equal or are unordered).
     #[inline]
     fn min_of(self, other: Self) -> Self {
@@ -129,6 +154,29 @@ macro_rules! impl_float {
             fn is_finite(self) -> bool {
                 <$t>::is_finite(self)
             }
+            // Floating point has no LSB to lose a step under: the integral stays in the
+            // type itself, so its results are those of the plain formulas, bit for bit.
+            type Accumulator = $t;
+            #[inline]
+            fn to_accumulator(self) -> Self {
+                self
+            }
+            #[inline]
+            fn from_accumulator(accumulator: Self) -> Self {
+                accumulator
+            }
+            #[inline]
+            fn mul_accumulate(self, rhs: Self) -> Self {
+                self * rhs
+            }
+            #[inline]
+            fn accumulator_mul(accumulator: Self, rhs: Self) -> Self {
+                accumulator * rhs
+            }
+            #[inline]
+            fn accumulator_add(a: Self, b: Self) -> Self {
+                a + b
+            }
         }
     };
 }
@@ -136,9 +184,35 @@ macro_rules! impl_float {
 impl_float!(f32);
 impl_float!(f64);
 
+/// `round(a·b / 2^shift)` (ties up), saturated to `i64`: one step of a 32-bit fixed-point
+/// integrator, a 64-bit accumulator coefficient times a 32-bit error.
+#[cfg(feature = "fixed")]
+#[inline]
+fn mul_round_shift_i64(a: i64, b: i32, shift: u32) -> i64 {
+    // |a·b| < 2⁹⁵ and the rounding half is below 2³²: no overflow in i128.
+    let product = i128::from(a) * i128::from(b) + (1i128 << (shift - 1));
+    let shifted = product >> shift;
+    shifted.max(i128::from(i64::MIN)).min(i128::from(i64::MAX)) as i64
+}
+
+/// `round(a·b / 2^32)` (ties up), saturated to `i128`: the same for a 128-bit
+/// accumulator coefficient (`I64F64`) times a 64-bit error (`I32F32`), whose full product
+/// needs 192 bits. Split `a = hi·2⁶⁴ + lo` with `lo` unsigned; each partial product fits.
+#[cfg(feature = "fixed")]
+#[inline]
+fn mul_round_shift_i128(a: i128, b: i64) -> i128 {
+    let hi = i128::from((a >> 64) as i64) * i128::from(b);
+    let lo = i128::from(a as u64) * i128::from(b); // |lo| < 2¹²⁷
+    let lo = (lo + (1i128 << 31)) >> 32;
+    let saturated = if hi < 0 { i128::MIN } else { i128::MAX };
+    hi.checked_mul(1i128 << 32)
+        .and_then(|high| high.checked_add(lo))
+        .unwrap_or(saturated)
+}
+
 #[cfg(feature = "fixed")]
 macro_rules! impl_fixed {
-    ($t:ty) => {
+    ($t:ty, $acc:ty, $bits:ty, $acc_bits:ty, $frac:expr, $mul:expr) => {
         impl sealed::Sealed for $t {}
         #[cfg_attr(docsrs, doc(cfg(feature = "fixed")))]
         impl Scalar for $t {
@@ -184,18 +258,55 @@ macro_rules! impl_fixed {
             fn is_finite(self) -> bool {
                 true
             }
+            type Accumulator = $acc;
+            #[inline]
+            fn to_accumulator(self) -> $acc {
+                // Twice the bits and twice the fractional bits: the shift cannot overflow.
+                <$acc>::from_bits(<$acc_bits>::from(self.to_bits()) << $frac)
+            }
+            #[inline]
+            fn from_accumulator(accumulator: $acc) -> Self {
+                let rounded = (accumulator.to_bits() >> ($frac - 1)).saturating_add(1) >> 1;
+                let clamped = rounded
+                    .max(<$acc_bits>::from(<$bits>::MIN))
+                    .min(<$acc_bits>::from(<$bits>::MAX));
+                <$t>::from_bits(clamped as $bits)
+            }
+            #[inline]
+            fn mul_accumulate(self, rhs: Self) -> $acc {
+                // |product| ≤ 2^(2·bits − 2): fits the wide type exactly.
+                <$acc>::from_bits(
+                    <$acc_bits>::from(self.to_bits()) * <$acc_bits>::from(rhs.to_bits()),
+                )
+            }
+            #[inline]
+            fn accumulator_mul(accumulator: $acc, rhs: Self) -> $acc {
+                <$acc>::from_bits($mul(accumulator.to_bits(), rhs.to_bits()))
+            }
+            #[inline]
+            fn accumulator_add(a: $acc, b: $acc) -> $acc {
+                a.saturating_add(b)
+            }
         }
     };
 }
 
 #[cfg(feature = "fixed")]
-impl_fixed!(fixed::types::I16F16);
-#[cfg(feature = "fixed")]
-impl_fixed!(fixed::types::I32F32);
-#[cfg(feature = "fixed")]
-impl_fixed!(fixed::types::I8F24);
-#[cfg(feature = "fixed")]
-impl_fixed!(fixed::types::I20F12);
+mod fixed_impls {
+    use super::{mul_round_shift_i128, mul_round_shift_i64, sealed, Scalar};
+    use fixed::types::{I16F16, I16F48, I20F12, I32F32, I40F24, I64F64, I8F24};
+
+    impl_fixed!(I16F16, I32F32, i32, i64, 16, |a, b| mul_round_shift_i64(
+        a, b, 16
+    ));
+    impl_fixed!(I32F32, I64F64, i64, i128, 32, mul_round_shift_i128);
+    impl_fixed!(I8F24, I16F48, i32, i64, 24, |a, b| mul_round_shift_i64(
+        a, b, 24
+    ));
+    impl_fixed!(I20F12, I40F24, i32, i64, 12, |a, b| mul_round_shift_i64(
+        a, b, 12
+    ));
+}
 
 #[cfg(test)]
 mod tests {

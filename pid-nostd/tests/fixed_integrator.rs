@@ -1,0 +1,162 @@
+//! The fixed-point integrator (issue 16): small integral steps are neither lost nor biased,
+//! and every coefficient a configuration is accepted with actually acts.
+#![cfg(feature = "fixed")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use pid_nostd::fixed::types::{I16F16, I32F32};
+use pid_nostd::{AntiWindup, ConfigError, Gains, Pid, PidConfig, Scalar};
+
+const H: f32 = 0.02;
+
+/// `steps` updates at a constant error `error` (setpoint `error`, measurement 0) of a pure
+/// I controller; the integral it ends with, in f64.
+fn open_loop_integral<T: Scalar>(ki: f32, error: f32, steps: usize) -> f64 {
+    let config = PidConfig::new(Gains::new(0.0, ki, 0.0), H, -10.0, 10.0);
+    let mut pid = Pid::new(config.map(T::from_f32)).unwrap();
+    for _ in 0..steps {
+        pid.update(T::from_f32(error), T::ZERO);
+    }
+    f64::from(pid.integral().to_f32())
+}
+
+/// What the integral must be for the quantised gain, sample time and error.
+fn exact_integral<T: Scalar>(ki: f32, error: f32, steps: usize) -> f64 {
+    let q = |x: f32| f64::from(T::from_f32(x).to_f32());
+    q(ki) * q(H) * q(error) * steps as f64
+}
+
+/// Issue 16, bug 1: at ki = 2 for 100 s, an error of ±1e-4 (under one LSB of I16F16 per
+/// step) used to give an integral of 0 (positive) and −0.0763 (negative).
+#[test]
+fn steps_under_one_lsb_integrate_without_bias() {
+    let lsb = f64::from(I16F16::DELTA.to_f32());
+    for error in [1e-4f32, -1e-4, 3e-5, -3e-5, 0.037, -0.037] {
+        let got = open_loop_integral::<I16F16>(2.0, error, 5000);
+        let want = exact_integral::<I16F16>(2.0, error, 5000);
+        assert!(
+            (got - want).abs() <= lsb,
+            "error {error}: integral {got}, exact {want}"
+        );
+        // No one-sided offset: a negative error gives the mirror image.
+        let mirror = open_loop_integral::<I16F16>(2.0, -error, 5000);
+        assert!(
+            (got + mirror).abs() <= lsb,
+            "error ±{error}: integrals {got} and {mirror}"
+        );
+    }
+    // Where the error is represented closely, the integral is f32's.
+    let fixed = open_loop_integral::<I16F16>(2.0, 0.037, 5000);
+    let float = open_loop_integral::<f32>(2.0, 0.037, 5000);
+    assert!(
+        (fixed - float).abs() < 1e-3 * float,
+        "{fixed} against f32 {float}"
+    );
+    // The same on I32F32, whose steps are far above its LSB: no drift either.
+    let got = open_loop_integral::<I32F32>(2.0, -1e-4, 5000);
+    let want = exact_integral::<I32F32>(2.0, -1e-4, 5000);
+    assert!((got - want).abs() < 1e-8, "I32F32: {got} against {want}");
+}
+
+/// `y` of a first-order plant `K/(τs + 1)` (exact zero-order hold) under PI control for
+/// `seconds`, from rest; the last measurement.
+fn closed_loop<T: Scalar>(setpoint: f32, seconds: f32) -> f32 {
+    let (gain, tau_s) = (10.0f32, 2.0f32);
+    let config = PidConfig::new(Gains::new(0.05, 0.05, 0.0), H, -1.0, 1.0);
+    let mut pid = Pid::new(config.map(T::from_f32)).unwrap();
+    let a = (-H / tau_s).exp();
+    let mut y = 0.0f32;
+    for _ in 0..(seconds / H) as usize {
+        let u = pid.update(T::from_f32(setpoint), T::from_f32(y)).to_f32();
+        y = a * y + (1.0 - a) * gain * u;
+    }
+    y
+}
+
+/// Issue 16, bug 1, closed loop: a slow PI loop used to stop at +0.0061 (setpoint +0.5)
+/// and +0.0092 (setpoint −0.5) off in I16F16, while f32 settles.
+#[test]
+fn a_slow_fixed_point_loop_settles_on_the_setpoint_both_ways() {
+    for setpoint in [0.5f32, -0.5, 0.05, -0.05] {
+        let float = closed_loop::<f32>(setpoint, 600.0);
+        let fixed = closed_loop::<I16F16>(setpoint, 600.0);
+        assert!(
+            (float - setpoint).abs() < 1e-3,
+            "f32 {float} for {setpoint}"
+        );
+        assert!(
+            (fixed - setpoint).abs() < 1e-3,
+            "I16F16 stops at {fixed} for setpoint {setpoint}"
+        );
+    }
+}
+
+/// Issue 16, bug 2: ki·h = 1e-5 is under one LSB of I16F16; it was accepted and the
+/// integral never moved. Now it integrates as in f32.
+#[test]
+fn a_tiny_integral_gain_still_integrates() {
+    let fixed = open_loop_integral::<I16F16>(0.0005, 0.5, 50_000);
+    let float = open_loop_integral::<f32>(0.0005, 0.5, 50_000);
+    assert!((float - 0.25).abs() < 1e-3, "f32 {float}");
+    // ki itself rounds to 33 LSB in I16F16 (0.7 % high); that is the whole difference.
+    assert!(
+        (fixed - float).abs() < 0.01 * float,
+        "I16F16 {fixed} vs f32 {float}"
+    );
+}
+
+/// Issue 16, bug 2: a tracking gain h/Tt or a slew step rate·h that quantises to zero used
+/// to be accepted and do nothing; now `new` names it.
+#[test]
+fn coefficients_that_would_vanish_are_refused() {
+    let base = PidConfig::new(Gains::new(1.0, 1.0, 0.0), H, -1.0, 1.0);
+    let tracking = PidConfig {
+        anti_windup: AntiWindup::BackCalculation {
+            tracking_time_s: 2000.0,
+        },
+        ..base
+    };
+    assert_eq!(
+        Pid::new(tracking.map(I16F16::from_f32)).err(),
+        Some(ConfigError::Vanishes("sample_time_s / tracking_time_s"))
+    );
+    // f32 represents it: accepted there.
+    assert!(Pid::new(tracking).is_ok());
+
+    let slew = PidConfig {
+        output_rate_limit: Some(0.0005),
+        ..base
+    };
+    assert_eq!(
+        Pid::new(slew.map(I16F16::from_f32)).err(),
+        Some(ConfigError::Vanishes("output_rate_limit * sample_time_s"))
+    );
+    assert!(Pid::new(slew).is_ok());
+    // Just representable: accepted, and the output does move.
+    let slow = PidConfig {
+        output_rate_limit: Some(0.01),
+        ..base
+    };
+    let mut pid = Pid::new(slow.map(I16F16::from_f32)).unwrap();
+    assert!(pid.update(I16F16::ONE, I16F16::ZERO) > I16F16::ZERO);
+}
+
+/// Issue 16, bug 2: an f32 `ki·h` that overflows to infinity is refused, not run.
+#[test]
+fn an_integral_coefficient_that_overflows_is_refused() {
+    let config = PidConfig::new(Gains::new(1.0, 3e38_f32, 0.0), 10.0, -1.0, 1.0);
+    assert_eq!(
+        Pid::new(config).err(),
+        Some(ConfigError::Overflow("ki * sample_time_s"))
+    );
+    let mut pid = Pid::new(PidConfig::new(
+        Gains::new(1.0_f32, 1.0, 0.0),
+        10.0,
+        -1.0,
+        1.0,
+    ))
+    .unwrap();
+    assert_eq!(
+        pid.set_gains(Gains::new(1.0, 3e38, 0.0)),
+        Err(ConfigError::Overflow("ki * sample_time_s"))
+    );
+}
