@@ -11,6 +11,11 @@ use crate::SAMPLE_TIME_S;
 /// Samples at the end of a step that the steady-state error averages: 0.5 s.
 const STEADY_STATE_SAMPLES: usize = 25;
 
+/// How long a response must stay in the settling band before its segment ends to count
+/// as settled: 0.5 s (half the segment if that is shorter). Without it, an oscillation
+/// that crosses the band at the last sample would report a settling time.
+const SETTLED_DWELL_SAMPLES: usize = 25;
+
 /// The response to one setpoint step (a [`Step`](crate::route::Shape::Step) segment whose
 /// value differs from the previous segment's, or from 0 for the first), measured within
 /// that segment. The response is normalised by `A = r − y_s`, `y_s` being the measurement
@@ -27,7 +32,9 @@ pub struct StepMetrics {
     /// when 90 % is not reached within the segment.
     pub rise_time_s: Option<f32>,
     /// Time from the step until the measurement enters, for good, the band of ±2 % of `|A|`
-    /// around the setpoint, s; `None` when it is outside the band at the segment's end.
+    /// around the setpoint, s; `None` unless it then stays in the band for at least the
+    /// segment's last 0.5 s (half the segment, if shorter): a response still oscillating
+    /// through the band has not settled.
     pub settling_time_s: Option<f32>,
     /// Mean `|e|` over the segment's last 0.5 s (the whole segment if shorter).
     pub steady_state_error: f32,
@@ -122,6 +129,11 @@ impl StepTracker {
         }
     }
 
+    /// Samples in the band at the end of the segment that make the response settled.
+    fn dwell_samples(&self) -> usize {
+        SETTLED_DWELL_SAMPLES.min(self.samples / 2).max(1)
+    }
+
     fn finish(&self) -> StepMetrics {
         let rise_time_s = match (self.t10, self.t90) {
             (Some(a), Some(b)) => Some(b - a),
@@ -131,7 +143,7 @@ impl StepTracker {
             segment: self.segment,
             overshoot_pct: (self.peak - 1.0).max(0.0) * 100.0,
             rise_time_s,
-            settling_time_s: (self.settled_from < self.samples)
+            settling_time_s: (self.settled_from + self.dwell_samples() <= self.samples)
                 .then_some(self.settled_from as f32 * SAMPLE_TIME_S),
             steady_state_error: if self.steady_count > 0 {
                 self.steady_sum / self.steady_count as f32
@@ -261,5 +273,50 @@ impl ChannelAccumulator {
             segment_ae: self.segment_ae,
             steps: self.steps,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+    use super::*;
+
+    /// The step metrics of one segment of `response` (a step from 0 to 1).
+    fn step_of(response: impl ExactSizeIterator<Item = f32>) -> StepMetrics {
+        let mut channel = ChannelAccumulator::new();
+        channel.begin_segment(0, response.len(), Some(0.0), 1.0, 0.0);
+        for (k, y) in response.enumerate() {
+            channel.push(k, 1.0, y);
+        }
+        channel.end_segment();
+        channel.finish().steps[0]
+    }
+
+    /// Issue 16, bug 4: a sustained ±10 % oscillation that happens to be inside the 2 %
+    /// band at the last sample used to report `settling_time_s: Some(4.98)`.
+    #[test]
+    fn a_sustained_oscillation_has_no_settling_time() {
+        let period_samples = 40.0; // 0.8 s
+        let last = 249usize; // 5 s; the last sample is at a zero crossing
+        let oscillation = (0..last + 1).map(|k: usize| {
+            let phase = (k as f32 - last as f32) / period_samples;
+            1.0 + 0.1 * libm::sinf(2.0 * core::f32::consts::PI * phase)
+        });
+        let step = step_of(oscillation);
+        assert_eq!(step.settling_time_s, None, "{step:?}");
+    }
+
+    /// A response that enters the band and stays there for the last 0.5 s has settled,
+    /// at the sample it entered.
+    #[test]
+    fn a_response_that_stays_in_the_band_settles_when_it_enters() {
+        let settle_at = 200; // 4 s of a 5 s segment: 1 s in the band
+        let late = (0..250).map(|k| if k < settle_at { 0.5 } else { 1.0 });
+        let step = step_of(late);
+        let settling = step.settling_time_s.unwrap();
+        assert!((settling - 4.0).abs() < 1e-5, "{step:?}");
+        // Entering the band 0.3 s before the end is too late to call it settled.
+        let too_late = (0..250).map(|k| if k < 235 { 0.5 } else { 1.0 });
+        assert_eq!(step_of(too_late).settling_time_s, None);
     }
 }
