@@ -97,6 +97,23 @@ impl<T: Scalar> DualPid<T> {
         }
     }
 
+    /// [`update`](DualPid::update) with measurements that may be missing: a `None`
+    /// channel holds its last output (see [`Pid::update_or_hold`]).
+    pub fn update_or_hold(
+        &mut self,
+        setpoint: Twist<T>,
+        measurement: Twist<Option<T>>,
+    ) -> Twist<T> {
+        Twist {
+            linear: self
+                .linear
+                .update_or_hold(setpoint.linear, measurement.linear),
+            angular: self
+                .angular
+                .update_or_hold(setpoint.angular, measurement.angular),
+        }
+    }
+
     /// Resets both loops (see [`Pid::reset`]).
     pub fn reset(&mut self) {
         self.linear.reset();

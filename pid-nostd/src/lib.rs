@@ -33,7 +33,10 @@
 //! - bumpless gain changes ([`Pid::set_gains`]) and manual→automatic transfer
 //!   ([`Pid::track_manual`]);
 //! - per-term telemetry ([`Pid::terms`]);
-//! - NaN or infinite inputs hold the last output and leave the state untouched.
+//! - NaN or infinite inputs hold the last output and leave the state untouched; on fixed
+//!   point, [`Scalar::checked_from_f32`] and [`Pid::update_or_hold`] keep a missing
+//!   measurement apart from 0;
+//! - [`sample_time`] refuses a period the scalar type would hold more than 0.1 % off.
 //!
 //! It runs on `f32`, `f64` and, with the `fixed` feature, on saturating fixed point
 //! ([`fixed::types::I16F16`](https://docs.rs/fixed) and others, see [`Scalar`]).
@@ -51,11 +54,13 @@ mod coefficients;
 mod config;
 mod dual;
 mod pid;
+mod sample_time;
 pub mod scalar;
 
 pub use config::{AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig};
 pub use dual::{DualPid, DualPidConfig, Twist};
 pub use pid::{Pid, Terms};
+pub use sample_time::{sample_time, InexactSampleTime, MAX_SAMPLE_TIME_ERROR};
 pub use scalar::Scalar;
 
 /// The `fixed` crate, re-exported so users name the same types the controller implements

@@ -56,6 +56,14 @@ pub struct Terms<T> {
 ///   never came. The same holds if an intermediate result overflows to a non-finite value
 ///   (floating point near `1e38`; fixed point saturates instead).
 /// - Before the first update the "previous output" is 0 limited into the output range.
+/// - After a held sample the next D difference spans two periods but is still divided by
+///   one: for that one sample the D term is what a twice-as-fast change would give (a
+///   ramp's D term doubles once, then is right again). Deliberately not corrected: the
+///   correction would need a division or a table in `update`, and one dropped frame moves
+///   the output by no more than one sample's worth of D.
+/// - Fixed point has no NaN: convert sensor data with [`Scalar::checked_from_f32`] and
+///   call [`update_or_hold`](Pid::update_or_hold), so a missing frame holds as NaN does
+///   in floating point (`from_f32(NaN)` is 0, which would be taken as a real measurement).
 #[derive(Clone, Copy, Debug)]
 #[repr(C)] // field order matters, see `Coefficients`
 pub struct Pid<T: Scalar> {
@@ -204,6 +212,31 @@ impl<T: Scalar> Pid<T> {
         self.saturated = output != unlimited;
         self.last_output = output;
         output
+    }
+
+    /// [`update`](Pid::update) for a measurement that may be missing: `None` (a dropped
+    /// sensor frame, a value [`Scalar::checked_from_f32`] refused) returns the last output
+    /// and leaves every internal state untouched, as a NaN measurement does in floating
+    /// point. This is how fixed-point users keep "no measurement" apart from 0.
+    ///
+    /// ```
+    /// # #[cfg(feature = "fixed")] {
+    /// use pid_nostd::fixed::types::I16F16;
+    /// use pid_nostd::{Gains, Pid, PidConfig, Scalar};
+    ///
+    /// let config = PidConfig::new(Gains::new(1.0_f32, 2.0, 0.0), 0.02, -1.0, 1.0);
+    /// let mut pid = Pid::new(config.map(I16F16::from_f32)).unwrap();
+    /// let r = I16F16::from_f32(0.5);
+    /// let before = pid.update_or_hold(r, I16F16::checked_from_f32(0.4));
+    /// // A NaN frame is held, not read as a measurement of 0.
+    /// assert_eq!(pid.update_or_hold(r, I16F16::checked_from_f32(f32::NAN)), before);
+    /// # }
+    /// ```
+    pub fn update_or_hold(&mut self, setpoint: T, measurement: Option<T>) -> T {
+        match measurement {
+            Some(measurement) => self.update(setpoint, measurement),
+            None => self.last_output,
+        }
     }
 
     /// Manual mode: the output is `manual_output` (limited to the output range), chosen by

@@ -42,7 +42,16 @@ pub trait Scalar: Copy + PartialOrd + Debug + sealed::Sealed {
     const ONE: Self;
 
     /// Converts from `f32`, saturating at the type's range; NaN becomes zero on fixed point.
+    ///
+    /// Not for sensor data that may be missing: on fixed point a NaN frame would become a
+    /// real measurement of 0 and the controller would act on it. Convert measurements with
+    /// [`checked_from_f32`](Scalar::checked_from_f32) and pass the `Option` to
+    /// [`Pid::update_or_hold`](crate::Pid::update_or_hold).
     fn from_f32(value: f32) -> Self;
+    /// Converts from `f32` only a value the type can hold: `None` for NaN, the infinities
+    /// and, on fixed point, values outside the type's range; otherwise the value rounded
+    /// to nearest, as [`from_f32`](Scalar::from_f32).
+    fn checked_from_f32(value: f32) -> Option<Self>;
     /// Converts to `f32` (rounding to nearest; fixed point always fits).
     fn to_f32(self) -> f32;
     /// `self + rhs`, saturating on fixed point.
@@ -120,6 +129,14 @@ macro_rules! impl_float {
             #[inline]
             fn from_f32(value: f32) -> Self {
                 value as $t
+            }
+            #[inline]
+            fn checked_from_f32(value: f32) -> Option<Self> {
+                if value.is_finite() {
+                    Some(value as $t)
+                } else {
+                    None
+                }
             }
             #[inline]
             fn to_f32(self) -> f32 {
@@ -229,6 +246,10 @@ macro_rules! impl_fixed {
                     None if value < 0.0 => <$t>::MIN,
                     None => <$t>::ZERO, // NaN has no fixed-point meaning
                 }
+            }
+            #[inline]
+            fn checked_from_f32(value: f32) -> Option<Self> {
+                <$t>::checked_from_num(value)
             }
             #[inline]
             fn to_f32(self) -> f32 {

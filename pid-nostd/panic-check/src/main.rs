@@ -180,17 +180,24 @@ macro_rules! check {
         /// The scalar trait's own public surface.
         #[inline(never)]
         #[no_mangle]
-        fn $scalar(a: $t, b: $t, x: f32) -> ($t, f32, Option<$t>, bool) {
+        fn $scalar(a: $t, b: $t, x: f32) -> ($t, f32, Option<$t>, bool, $t, bool) {
             let sum = a.add_sat(b).sub_sat(b.mul_sat(a)).neg_sat();
             let limited = sum.clamp_to(a, b).min_of(a).max_of(b);
             let converted = <$t as Scalar>::from_f32(x)
                 .add_sat(<$t>::ONE)
                 .sub_sat(<$t>::ZERO);
+            let checked = <$t as Scalar>::checked_from_f32(x).unwrap_or(a);
+            let wide = <$t>::accumulator_add(
+                <$t>::accumulator_mul(a.mul_accumulate(b), checked),
+                b.to_accumulator(),
+            );
             (
                 limited.add_sat(converted),
                 a.to_f32(),
                 a.checked_div(b),
                 Scalar::is_finite(a),
+                <$t>::from_accumulator(wide),
+                pid_nostd::sample_time::<$t>(x).is_ok(),
             )
         }
 
@@ -209,6 +216,8 @@ macro_rules! check {
                     black_box($terms(&pid));
                     $reset(&mut pid);
                     black_box($update(&mut pid, input(12), input(13)));
+                    let maybe = <$t as Scalar>::checked_from_f32(f32::input(base + 1));
+                    black_box(pid.update_or_hold(input(14), maybe));
                     black_box(pid);
                 }
                 Err(e) => config_error_display(&e),
@@ -223,6 +232,9 @@ macro_rules! check {
                     let y = Twist::new(input(2), input(3));
                     black_box($dual_update(&mut pid, r, y));
                     black_box($dual_update(&mut pid, y, r));
+                    let maybe =
+                        Twist::new(None, <$t as Scalar>::checked_from_f32(f32::input(base)));
+                    black_box(pid.update_or_hold(r, maybe));
                     $dual_reset(&mut pid);
                     black_box(pid.linear.terms());
                     black_box(pid);
