@@ -8,8 +8,9 @@
 //!   cycle of amplitude a and period T_u, and the describing function gives the ultimate
 //!   gain K_u ≈ 4d/(πa). Then the Ziegler–Nichols PID rules (1942): K_p = 0.6 K_u,
 //!   T_i = T_u/2, T_d = T_u/8.
-//! - `simc`: an open-loop step, a first-order-plus-dead-time model fitted to it, and
-//!   Skogestad's SIMC rules with τ_c = θ ("Simple analytic rules for model reduction and
+//! - `simc`: an open-loop step, a first-order-plus-dead-time model fitted to it (or, when
+//!   the step response is a ramp, an integrating model `k′·e^{−θs}/s` and SIMC's
+//!   integrating rule, see [`step_model`]), and Skogestad's SIMC rules with τ_c = θ ("Simple analytic rules for model reduction and
 //!   PID controller tuning", J. Process Control 2003) with the improved-SIMC derivative
 //!   (Grimholt & Skogestad, "Optimal PI and PID control of first-order plus delay
 //!   processes and evaluation of the original and improved SIMC rules", J. Process Control
@@ -17,7 +18,8 @@
 //!   gains the controller takes.
 //!
 //! Each experiment counts as one evaluation; the rule's gains are then scored once on the
-//! training objective, so a rule spends 3 evaluations.
+//! training objective, so a rule spends 3 evaluations (more on an integrating plant,
+//! where the step is repeated at smaller sizes until its slope scales with it).
 
 use crate::genome::{Channel, Fitness, Genome};
 use crate::optimizer::{BestPerChannel, Optimizer, TunerRng};
@@ -148,37 +150,112 @@ pub struct FopdtModel {
     pub dead_time_s: f64,
 }
 
+/// An integrating model `k′·e^{−θs}/s`: the output's slope per unit of a constant input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratingModel {
+    /// k′: output slope per unit input, 1/s (output units per input unit per second).
+    pub slope_gain: f64,
+    /// Dead time θ, s: where the ramp's asymptote crosses 0 (delays and short lags lumped).
+    pub dead_time_s: f64,
+}
+
+/// What a step test found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepModel {
+    /// The response settled: a first-order-plus-dead-time fit.
+    SelfRegulating(FopdtModel),
+    /// The response kept rising at a steady slope: an integrating fit.
+    Integrating(IntegratingModel),
+}
+
+/// The open-loop step response on `channel` from rest: `y_0 = 0` then `samples` samples.
+fn step_response(plant: &AnyPlant, channel: Channel, u: f32, samples: usize) -> Vec<f64> {
+    let mut plant = *plant;
+    plant.reset();
+    let mut ys = Vec::with_capacity(samples + 1);
+    ys.push(0.0);
+    for _ in 0..samples {
+        ys.push(measured(channel, plant.step(command(channel, u))));
+    }
+    ys
+}
+
+/// Least-squares line `y = slope·t + intercept` through the samples `from..` of `ys`
+/// (sample k at t = k·DT); `None` with fewer than two samples or a non-finite fit.
+fn line_fit(ys: &[f64], from: usize) -> Option<(f64, f64)> {
+    let (mut n, mut st, mut sy, mut stt, mut sty) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (k, y) in ys.iter().enumerate().skip(from) {
+        let t = k as f64 * DT;
+        n += 1.0;
+        st += t;
+        sy += y;
+        stt += t * t;
+        sty += t * y;
+    }
+    let denominator = n * stt - st * st;
+    if n < 2.0 || denominator.abs() < 1e-15 {
+        return None;
+    }
+    let slope = (n * sty - st * sy) / denominator;
+    let intercept = (sy - slope * st) / n;
+    (slope.is_finite() && intercept.is_finite()).then_some((slope, intercept))
+}
+
+/// The slope of the last fifth of a step response against its mean slope since the step:
+/// near 0 for a response that settled, near 1 (or above, with dead time) for a ramp.
+/// A first-order response that is still rising at its end (τ = 2 s after 5 s) gives
+/// about 0.3; an integrating one at least 1.
+fn tail_slope_ratio(ys: &[f64]) -> f64 {
+    let tail_from = ys.len() - (ys.len() / 5).max(2);
+    let end_s = (ys.len() - 1) as f64 * DT;
+    let mean_slope = ys.last().copied().unwrap_or(0.0) / end_s;
+    match line_fit(ys, tail_from) {
+        Some((slope, _)) if mean_slope.abs() > 1e-12 => slope / mean_slope,
+        _ => 0.0,
+    }
+}
+
+/// Above this [`tail_slope_ratio`] a step response is treated as a ramp.
+const INTEGRATING_TAIL_RATIO: f64 = 0.6;
+
 /// The open-loop step on `channel` from rest, and the FOPDT fitted to it: K from the final
 /// value (mean of the last fifth), then a least-squares line through
 /// `ln(1 − y/y_∞) = (θ − t)/τ` over the samples between 10 % and 90 % of the final value —
 /// exact for a true FOPDT, whatever its dead time.
 ///
 /// # Errors
-/// The response does not settle to a non-zero value or rise monotonically enough to fit.
+/// The response does not settle to a non-zero value (a ramp: an integrating plant, for
+/// which [`step_model`] fits the right model) or rise monotonically enough to fit.
 pub fn step_experiment(
     plant: &AnyPlant,
     channel: Channel,
     settings: &ExperimentSettings,
 ) -> Result<FopdtModel, String> {
-    let mut plant = *plant;
-    plant.reset();
     let u = settings.amplitude(channel);
-    let mut ys = Vec::with_capacity(settings.step_samples + 1);
-    ys.push(0.0);
-    for _ in 0..settings.step_samples {
-        ys.push(measured(channel, plant.step(command(channel, u))));
+    let ys = step_response(plant, channel, u, settings.step_samples);
+    if tail_slope_ratio(&ys) > INTEGRATING_TAIL_RATIO {
+        return Err(format!(
+            "simc: the step response of the {} channel of {} is a ramp (an integrating plant): \
+             no first-order model fits it",
+            channel.name(),
+            plant.name()
+        ));
     }
-    let tail = ys.len() / 5;
-    let final_value = ys.iter().rev().take(tail.max(1)).sum::<f64>() / tail.max(1) as f64;
-    let fail = || {
+    fopdt_fit(&ys, u).ok_or_else(|| {
         format!(
             "simc: the step response of the {} channel of {} cannot be fitted by a first-order model",
             channel.name(),
             plant.name()
         )
-    };
+    })
+}
+
+/// The FOPDT fit of [`step_experiment`] on the response `ys` to a step of size `u`.
+fn fopdt_fit(ys: &[f64], u: f32) -> Option<FopdtModel> {
+    let tail = ys.len() / 5;
+    let final_value = ys.iter().rev().take(tail.max(1)).sum::<f64>() / tail.max(1) as f64;
     if !(final_value.abs() > 1e-9 && final_value.is_finite()) {
-        return Err(fail());
+        return None;
     }
     let (mut n, mut st, mut sz, mut stt, mut stz) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for (k, y) in ys.iter().enumerate() {
@@ -194,19 +271,78 @@ pub fn step_experiment(
     }
     let denominator = n * stt - st * st;
     if n < 2.0 || denominator.abs() < 1e-15 {
-        return Err(fail());
+        return None;
     }
     let slope = (n * stz - st * sz) / denominator;
     let intercept = (sz - slope * st) / n;
     if slope >= 0.0 || !slope.is_finite() {
-        return Err(fail());
+        return None;
     }
     let tau = -1.0 / slope;
-    Ok(FopdtModel {
+    Some(FopdtModel {
         gain: final_value / f64::from(u),
         time_constant_s: tau,
         dead_time_s: (intercept * tau).max(0.0),
     })
+}
+
+/// Most step sizes [`step_model`] tries on an integrating plant.
+const MAX_RAMP_STEPS: usize = 6;
+
+/// The step test on `channel`, and the model that fits it, with the number of step
+/// experiments it took.
+///
+/// A response that settles gets [`step_experiment`]'s FOPDT fit. A ramp (the last fifth
+/// still rising at the mean slope or faster) is an integrating plant: a line through the
+/// second half of the ramp gives k′ (its slope per unit step) and θ (where it crosses 0).
+/// A ramp's slope can be set by a rate limit rather than by the step size (the
+/// `morse-like` preset's acceleration limit), so the step is repeated at a quarter of its
+/// size until two successive k′ agree within 5 %: only then is the response linear.
+///
+/// # Errors
+/// No model fits, or k′ still depends on the step size after [`MAX_RAMP_STEPS`] sizes.
+pub fn step_model(
+    plant: &AnyPlant,
+    channel: Channel,
+    settings: &ExperimentSettings,
+) -> Result<(StepModel, usize), String> {
+    let mut u = settings.amplitude(channel);
+    let mut previous: Option<IntegratingModel> = None;
+    for experiments in 1..=MAX_RAMP_STEPS {
+        let ys = step_response(plant, channel, u, settings.step_samples);
+        if tail_slope_ratio(&ys) <= INTEGRATING_TAIL_RATIO {
+            return fopdt_fit(&ys, u)
+                .map(|model| (StepModel::SelfRegulating(model), experiments))
+                .ok_or_else(|| {
+                    format!(
+                        "simc: the step response of the {} channel of {} cannot be fitted by a first-order model",
+                        channel.name(),
+                        plant.name()
+                    )
+                });
+        }
+        let fit = line_fit(&ys, ys.len() / 2).filter(|(slope, _)| *slope != 0.0);
+        let Some((slope, intercept)) = fit else {
+            break;
+        };
+        let model = IntegratingModel {
+            slope_gain: slope / f64::from(u),
+            dead_time_s: (-intercept / slope).max(0.0),
+        };
+        if let Some(before) = previous {
+            if (model.slope_gain - before.slope_gain).abs() <= 0.05 * model.slope_gain.abs() {
+                return Ok((StepModel::Integrating(model), experiments));
+            }
+        }
+        previous = Some(model);
+        u *= 0.25;
+    }
+    Err(format!(
+        "simc: the step response of the {} channel of {} is a ramp whose slope does not \
+         scale with the step size (a rate limit?): no integrating model fits it",
+        channel.name(),
+        plant.name()
+    ))
 }
 
 /// Ziegler–Nichols PID gains `[k_p, k_i, k_d]` (parallel form) from the ultimate point.
@@ -229,6 +365,17 @@ pub fn simc_gains(model: &FopdtModel) -> [f64; 3] {
     [kc * (1.0 + tau_d / tau_i), kc / tau_i, kc * tau_d]
 }
 
+/// SIMC PI gains `[k_p, k_i, 0]` (parallel form) for an integrating `model`, τ_c = θ:
+/// `Kc = 1/(k′(τc + θ))`, `τI = 4(τc + θ)` (Skogestad 2003, the integrating-process rule).
+/// A dead time of 0 is raised to one sample, as in [`simc_gains`].
+pub fn simc_integrating_gains(model: &IntegratingModel) -> [f64; 3] {
+    let theta = model.dead_time_s.max(DT);
+    let tau_c = theta;
+    let kc = 1.0 / (model.slope_gain * (tau_c + theta));
+    let tau_i = 4.0 * (tau_c + theta);
+    [kc, kc / tau_i, 0.0]
+}
+
 /// Which classical rule.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rule {
@@ -243,6 +390,8 @@ pub enum Rule {
 #[derive(Clone, Debug)]
 pub struct Classical {
     genome: Genome,
+    /// Experiments run to find the gains (one per channel, more for a ramp).
+    experiments: usize,
     asked: bool,
     told: bool,
     best: BestPerChannel,
@@ -260,12 +409,21 @@ impl Classical {
         settings: &ExperimentSettings,
     ) -> Result<Self, String> {
         let mut genes = [0.0; 6];
+        let mut experiments = 0;
         for (chunk, channel) in genes.chunks_mut(3).zip(Channel::BOTH) {
             let triple = match rule {
                 Rule::ZieglerNichols => {
+                    experiments += 1;
                     ziegler_nichols_gains(&relay_experiment(plant, channel, settings)?)
                 }
-                Rule::Simc => simc_gains(&step_experiment(plant, channel, settings)?),
+                Rule::Simc => {
+                    let (model, steps) = step_model(plant, channel, settings)?;
+                    experiments += steps;
+                    match model {
+                        StepModel::SelfRegulating(model) => simc_gains(&model),
+                        StepModel::Integrating(model) => simc_integrating_gains(&model),
+                    }
+                }
             };
             for (slot, g) in chunk.iter_mut().zip(triple) {
                 *slot = if g.is_finite() { g.max(0.0) } else { 0.0 };
@@ -273,6 +431,7 @@ impl Classical {
         }
         Ok(Self {
             genome: Genome(genes),
+            experiments,
             asked: false,
             told: false,
             best: BestPerChannel::default(),
@@ -310,6 +469,6 @@ impl Optimizer for Classical {
     }
 
     fn experiment_evaluations(&self) -> usize {
-        2
+        self.experiments
     }
 }

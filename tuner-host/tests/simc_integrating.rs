@@ -1,0 +1,75 @@
+//! SIMC on an integrating plant (issue 16, bug 3): the `morse-like` preset accumulates
+//! the command, so its open-loop step is a ramp. A first-order fit to a ramp scales with
+//! the experiment's length; the step test must see the ramp and use SIMC's integrating
+//! rule instead.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use pid_nostd::DualPid;
+use plant_model::{AnyPlant, Route};
+use tuner_host::classical::{self, Classical, ExperimentSettings, Rule, StepModel};
+use tuner_host::genome::Channel;
+
+fn morse() -> AnyPlant {
+    AnyPlant::preset("morse-like").unwrap()
+}
+
+fn settings(step_samples: usize) -> ExperimentSettings {
+    ExperimentSettings {
+        step_samples,
+        ..ExperimentSettings::default()
+    }
+}
+
+#[test]
+fn a_ramp_is_not_fitted_by_a_first_order_model() {
+    let err = classical::step_experiment(&morse(), Channel::Linear, &settings(250)).unwrap_err();
+    assert!(err.contains("ramp"), "{err}");
+}
+
+/// The velocity follows the accumulated command, which grows by the step every 20 ms:
+/// k′ = 1/h = 50 per second. The dead time lumps one frame, 3 extra samples and the
+/// 20 ms lag: about 0.1 s. Neither may depend on how long the experiment ran.
+#[test]
+fn the_integrating_fit_is_the_plant_not_the_experiment() {
+    for channel in Channel::BOTH {
+        for samples in [100, 250, 1000] {
+            let (model, _) = classical::step_model(&morse(), channel, &settings(samples)).unwrap();
+            let StepModel::Integrating(model) = model else {
+                panic!("{channel:?}, {samples} samples: not integrating: {model:?}");
+            };
+            assert!(
+                (model.slope_gain - 50.0).abs() < 2.5,
+                "{channel:?}, {samples} samples: {model:?}"
+            );
+            assert!(
+                (0.06..0.14).contains(&model.dead_time_s),
+                "{channel:?}, {samples} samples: {model:?}"
+            );
+        }
+    }
+}
+
+/// The rule's gains on the paper's train route: the first-order misfit gave AE
+/// 0.072/0.083; the integrating rule gives about 0.049/0.045 (ep-plus, which tunes for
+/// this AE directly, about 0.027/0.020). SIMC's τc = θ aims at disturbance rejection,
+/// and its integral winds up against the preset's acceleration limit on each step.
+#[test]
+fn simc_tunes_the_morse_like_plant_to_a_useful_ae() {
+    let plant = morse();
+    let rule = Classical::new(Rule::Simc, &plant, &ExperimentSettings::default()).unwrap();
+    let genome = rule.genome();
+    let config = plant_model::controller_setup::default_controller(
+        &plant,
+        genome.gains(Channel::Linear),
+        genome.gains(Channel::Angular),
+    );
+    let mut pid = DualPid::new(config).unwrap();
+    let mut episode_plant = plant;
+    let report = plant_model::run_episode(&mut pid, &mut episode_plant, &Route::train());
+    assert!(
+        report.linear.ae < 0.055 && report.angular.ae < 0.055,
+        "AE {} / {} with {genome:?}",
+        report.linear.ae,
+        report.angular.ae
+    );
+}
