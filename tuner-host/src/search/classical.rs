@@ -21,8 +21,8 @@
 //! training objective, so a rule spends 3 evaluations (more on an integrating plant,
 //! where the step is repeated at smaller sizes until its slope scales with it).
 
+use super::optimizer::{BestPerChannel, Optimizer, TunerRng};
 use crate::genome::{Channel, Fitness, Genome};
-use crate::optimizer::{BestPerChannel, Optimizer, TunerRng};
 use pid_nostd::Twist;
 use plant_model::{AnyPlant, Plant, SAMPLE_TIME_S};
 
