@@ -6,8 +6,8 @@
 
 use pid_nostd::DualPid;
 use plant_model::{AnyPlant, Route};
-use tuner_host::classical::{self, Classical, ExperimentSettings, Rule, StepModel};
 use tuner_host::genome::Channel;
+use tuner_host::search::classical::{self, Classical, ExperimentSettings, Rule, StepModel};
 
 fn morse() -> AnyPlant {
     AnyPlant::preset("morse-like").unwrap()

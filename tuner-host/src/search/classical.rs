@@ -10,8 +10,9 @@
 //!   T_i = T_u/2, T_d = T_u/8.
 //! - `simc`: an open-loop step, a first-order-plus-dead-time model fitted to it (or, when
 //!   the step response is a ramp, an integrating model `k′·e^{−θs}/s` and SIMC's
-//!   integrating rule, see [`step_model`]), and Skogestad's SIMC rules with τ_c = θ ("Simple analytic rules for model reduction and
-//!   PID controller tuning", J. Process Control 2003) with the improved-SIMC derivative
+//!   integrating rule, see [`step_model`]), and Skogestad's SIMC rules with τ_c = θ
+//!   ("Simple analytic rules for model reduction and PID controller tuning", J. Process
+//!   Control 2003) with the improved-SIMC derivative
 //!   (Grimholt & Skogestad, "Optimal PI and PID control of first-order plus delay
 //!   processes and evaluation of the original and improved SIMC rules", J. Process Control
 //!   2018): τ replaced by τ + θ/3 and τ_D = θ/3, in series form, converted to the parallel
