@@ -6,8 +6,8 @@
 // plant: husky
 // generations: 99
 // population: 20
-// AE train: linear=0.011862509 angular=0.013684675
-// AE test: linear=0.06446663 angular=0.013867904
+// AE train: linear=0.012454179 angular=0.013504494
+// AE test: linear=0.064466625 angular=0.013819858
 
 /// Sample time the gains were tuned for, in seconds: the period to run the loop at
 /// (`CONFIG` holds its `I16F16` rounding, as the tuner's controller did).
@@ -15,9 +15,9 @@ pub const SAMPLE_TIME_S: f32 = 0.02;
 /// The plant-model preset the gains were tuned against.
 pub const PLANT: &str = "husky";
 /// Gains of the linear-velocity loop.
-pub const LINEAR: ::pid_nostd::Gains<::pid_nostd::fixed::types::I16F16> = ::pid_nostd::Gains::new(::pid_nostd::fixed::types::I16F16::from_bits(99876), ::pid_nostd::fixed::types::I16F16::from_bits(1057666), ::pid_nostd::fixed::types::I16F16::from_bits(772));
+pub const LINEAR: ::pid_nostd::Gains<::pid_nostd::fixed::types::I16F16> = ::pid_nostd::Gains::new(::pid_nostd::fixed::types::I16F16::from_bits(95154), ::pid_nostd::fixed::types::I16F16::from_bits(1021712), ::pid_nostd::fixed::types::I16F16::from_bits(3));
 /// Gains of the angular-velocity loop.
-pub const ANGULAR: ::pid_nostd::Gains<::pid_nostd::fixed::types::I16F16> = ::pid_nostd::Gains::new(::pid_nostd::fixed::types::I16F16::from_bits(49325), ::pid_nostd::fixed::types::I16F16::from_bits(823680), ::pid_nostd::fixed::types::I16F16::from_bits(273));
+pub const ANGULAR: ::pid_nostd::Gains<::pid_nostd::fixed::types::I16F16> = ::pid_nostd::Gains::new(::pid_nostd::fixed::types::I16F16::from_bits(50484), ::pid_nostd::fixed::types::I16F16::from_bits(813493), ::pid_nostd::fixed::types::I16F16::from_bits(207));
 /// The whole controller setup the gains were tuned with: pass it to `DualPid::new`.
 pub const CONFIG: ::pid_nostd::DualPidConfig<::pid_nostd::fixed::types::I16F16> = ::pid_nostd::DualPidConfig {
     linear: ::pid_nostd::PidConfig {
