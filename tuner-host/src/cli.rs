@@ -2,7 +2,7 @@
 //! turning every error into one line on stderr and an exit code (2 for usage errors, 1 for
 //! anything else, 130 on Ctrl-C).
 
-use crate::commands::{compare, evaluate, tune};
+use crate::commands::{compare, evaluate, plant, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -33,6 +33,9 @@ pub enum Command {
     /// Run every algorithm over several seeds at the same evaluation budget and write
     /// `compare.csv` and `compare.md`.
     Compare(compare::CompareArgs),
+    /// Plant presets: `plant show <preset>` prints its parameters as a `--plant-config`
+    /// file.
+    Plant(plant::PlantArgs),
 }
 
 /// Entry point: parses `std::env::args`, runs, and returns the exit code.
@@ -40,25 +43,18 @@ pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                let _ = e.print();
-                return ExitCode::SUCCESS;
-            }
-            // clap explains over several lines; the first names the bad value.
-            let text = e.render().to_string();
-            let line = text
-                .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("usage error");
-            eprintln!("tuner-host: {}", line.trim_start_matches("error: "));
-            return ExitCode::from(2);
+            let _ = e.print();
+            // clap's own message whole: the missing arguments, the valid values, the "did
+            // you mean", the usage line (only the tool's own errors are one line). Its exit
+            // code: 0 for --help and --version, 2 for a usage error.
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
         }
     };
     let command_line = provenance_command(std::env::args().skip(1));
     let result = match cli.command {
         Some(Command::Evaluate(args)) => evaluate::command(&args),
         Some(Command::Compare(args)) => compare::command(&args),
+        Some(Command::Plant(args)) => plant::command(&args),
         None => tune::command(&cli.tune, &command_line),
     };
     match result {

@@ -133,11 +133,21 @@ fn assert_usage_error(args: &[&str], needle: &str, code: i32) {
     let o = run(args, dir.path());
     assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
     let err = stderr(&o);
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{args:?}: not one line: {err}"
-    );
+    // clap's errors keep clap's whole message (its list, its tip, its usage line); the
+    // tool's own errors are one line.
+    if err.starts_with("error: ") {
+        assert!(
+            err.contains("For more information, try '--help'."),
+            "{args:?}: not clap's whole message: {err}"
+        );
+    } else {
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: not one line: {err}"
+        );
+        assert!(err.starts_with("tuner-host: "), "{args:?}: {err}");
+    }
     assert!(
         err.contains(needle),
         "{args:?}: {err:?} does not name {needle:?}"
@@ -154,7 +164,7 @@ fn assert_usage_error(args: &[&str], needle: &str, code: i32) {
 }
 
 #[test]
-fn bad_input_is_one_line_naming_the_value_and_writes_nothing() {
+fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--experiment", "9", "--emit", "gains.rs"], "9", 2);
     assert_usage_error(&["--population", "1", "--emit", "gains.rs"], "1", 2);
     assert_usage_error(&["--population", "0"], "0", 2);

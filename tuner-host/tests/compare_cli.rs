@@ -183,6 +183,9 @@ fn objective_errors_are_usage_errors() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        // clap's value errors keep clap's whole message; the tool's own are one line.
+        if !err.starts_with("error: ") {
+            assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        }
     }
 }

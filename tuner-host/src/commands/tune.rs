@@ -71,7 +71,9 @@ pub struct TuneArgs {
     /// Worker threads for evaluations (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
-    /// Output directory (default: `runs/exp<N>-<plant>-seed<seed>`, or `runs/<algorithm>-<plant>-seed<seed>` for another algorithm than `ep`).
+    /// Output directory (default: `runs/exp<N>-<plant>-seed<seed>`, or
+    /// `runs/<algorithm>-<plant>-seed<seed>` for another algorithm than `ep`; with
+    /// `--plant-config FILE.toml`, `-<FILE>` follows the plant).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Write the winning gains as a Rust constants file.
@@ -176,7 +178,18 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         } else {
             algorithm.name().to_string()
         };
-        PathBuf::from("runs").join(format!("{name}-{}-seed{}", args.plant.name(), args.seed))
+        // A run on other parameters must not overwrite the nominal run's folder.
+        let config = args.plant_config.as_deref().map_or_else(String::new, |c| {
+            let stem = c
+                .file_stem()
+                .map_or_else(|| "config".into(), |s| s.to_string_lossy());
+            format!("-{stem}")
+        });
+        PathBuf::from("runs").join(format!(
+            "{name}-{}{config}-seed{}",
+            args.plant.name(),
+            args.seed
+        ))
     });
     if out.is_file() {
         return Err(Failure::usage(format!(
@@ -237,8 +250,12 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         } else {
             generations.to_string()
         };
+        let config = args
+            .plant_config
+            .as_ref()
+            .map_or_else(String::new, |c| format!(" plant-config={}", c.display()));
         print_stdout(&format!(
-            "seed={} experiment={experiment} plant={} {} generations={limit} population={population}\n",
+            "seed={} experiment={experiment} plant={}{config} {} generations={limit} population={population}\n",
             args.seed,
             args.plant.name(),
             settings.algorithm
@@ -298,16 +315,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     let verdict = verdict::judge(&reporter, &result.config, &baseline_command(args));
     let refused = args.strict && !verdict.warnings.is_empty();
     run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
-    report::write(
-        &out,
-        &settings,
-        args.plant.name(),
-        &reporter,
-        &result,
-        &verdict,
-        args.plot,
-    )
-    .map_err(Failure::new)?;
+    let run = report::Run {
+        settings: &settings,
+        plant: args.plant.name(),
+        plant_config: args.plant_config.as_deref(),
+        result: &result,
+        verdict: &verdict,
+    };
+    report::write(&out, &run, &reporter, args.plot).map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
     let emit = args
         .emit

@@ -34,9 +34,9 @@ impl PlantName {
 }
 
 /// `--plant-config` for `fopdt`: one table per channel.
-#[derive(Debug, Default, serde::Deserialize)]
+#[derive(Debug, Default, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
-struct FopdtConfig {
+pub(super) struct FopdtConfig {
     linear: FopdtParams,
     angular: FopdtParams,
 }

@@ -22,6 +22,21 @@ const FIGURES: [(&str, &str); 3] = [
     ("step.svg", "Step response, train and test routes"),
 ];
 
+/// What `report.md` reports on: the run, its plant, its result and the verdict on it.
+#[derive(Clone, Copy, Debug)]
+pub struct Run<'a> {
+    /// The run's settings.
+    pub settings: &'a RunSettings,
+    /// The plant preset's name.
+    pub plant: &'a str,
+    /// The `--plant-config` file the preset's parameters came from, if any.
+    pub plant_config: Option<&'a Path>,
+    /// What the run found.
+    pub result: &'a RunResult,
+    /// The verdict on it.
+    pub verdict: &'a Verdict,
+}
+
 /// The "Verdict" section of `report.md` (SPEC §9).
 pub fn verdict_markdown(verdict: &Verdict) -> String {
     let mut md = String::from(
@@ -52,14 +67,14 @@ pub fn verdict_markdown(verdict: &Verdict) -> String {
 
 /// The text of `report.md`. `steps` are the step responses' metrics by route name;
 /// `figures` says whether the SVGs were written beside it.
-pub fn markdown(
-    settings: &RunSettings,
-    plant: &str,
-    result: &RunResult,
-    verdict: &Verdict,
-    steps: &[(&str, &EpisodeReport)],
-    figures: bool,
-) -> String {
+pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) -> String {
+    let Run {
+        settings,
+        plant,
+        plant_config,
+        result,
+        verdict,
+    } = *run;
     // The paper's EP runs an experiment preset; the other searches only borrow its number.
     let what = match settings.algorithm.split_whitespace().next() {
         Some("ep") | None => format!("experiment {}", settings.experiment),
@@ -77,9 +92,13 @@ pub fn markdown(
     let _ = write!(
         md,
         "Reproduce with (the same seed gives the same bytes):\n\n```sh\n{command}\n```\n\n\
-         - seed: {}\n- plant: `{plant}`\n- algorithm: `{}`\n- generations: {} of {} \
+         - seed: {}\n- plant: `{plant}`{}\n- algorithm: `{}`\n- generations: {} of {} \
          individuals, {} evaluations{}\n\n",
         settings.seed,
+        plant_config.map_or_else(String::new, |c| format!(
+            ", parameters from `{}` (`--plant-config`)",
+            c.display()
+        )),
         settings.algorithm,
         result.history.len(),
         settings.population,
@@ -142,28 +161,22 @@ pub fn markdown(
 /// The first file that could not be drawn or written.
 pub fn write(
     dir: &Path,
-    settings: &RunSettings,
-    plant: &str,
+    run: &Run<'_>,
     closed_loop: &ClosedLoop,
-    result: &RunResult,
-    verdict: &Verdict,
     plot: bool,
 ) -> Result<(), PlotError> {
     if plot {
-        plot::write_run_figures(dir, closed_loop, result)?;
+        plot::write_run_figures(dir, closed_loop, run.result)?;
     }
     let mut steps = Vec::new();
     for (name, route) in [("train", Route::train()), ("test", Route::test())] {
         // An invalid best configuration cannot reach here (the run built it); its report
         // would simply have no step rows.
-        if let Ok((report, _)) = closed_loop.step_response(&result.config, &route) {
+        if let Ok((report, _)) = closed_loop.step_response(&run.result.config, &route) {
             steps.push((name, report));
         }
     }
     let steps: Vec<(&str, &EpisodeReport)> = steps.iter().map(|(n, r)| (*n, r)).collect();
-    output::write_text(
-        &dir.join("report.md"),
-        &markdown(settings, plant, result, verdict, &steps, plot),
-    )?;
+    output::write_text(&dir.join("report.md"), &markdown(run, &steps, plot))?;
     Ok(())
 }
