@@ -160,3 +160,17 @@ fn an_integral_coefficient_that_overflows_is_refused() {
         Err(ConfigError::Overflow("ki * sample_time_s"))
     );
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// For any integral gain and any small constant error (down to a fraction of an LSB
+    /// per step), the I16F16 integral is the exact sum of its steps, within one LSB.
+    #[test]
+    fn small_steps_sum_exactly(ki in 0.001f32..5.0, error in -2e-3f32..2e-3, steps in 1usize..3000) {
+        let got = open_loop_integral::<I16F16>(ki, error, steps);
+        let want = exact_integral::<I16F16>(ki, error, steps);
+        let lsb = f64::from(I16F16::DELTA.to_f32());
+        proptest::prop_assert!((got - want).abs() <= lsb, "integral {} against exact {}", got, want);
+    }
+}
