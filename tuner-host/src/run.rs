@@ -3,7 +3,7 @@
 
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::genome::{Fitness, Genome};
-use crate::search::{self, Generation, Limits, Optimizer, SearchOutcome};
+use crate::search::{self, Generation, Limits, Optimizer, SearchOutcome, Selection};
 use pid_nostd::DualPidConfig;
 use plant_model::Route;
 use std::sync::atomic::AtomicBool;
@@ -33,7 +33,7 @@ pub struct RunSettings {
 pub struct RunResult {
     /// Every generation evaluated.
     pub history: Vec<Generation>,
-    /// The best genome (per-channel best ever, combined).
+    /// The best genome, chosen as `selection` says: the gains the run emits.
     pub best: Genome,
     /// The controller setup with the best genome's gains.
     pub config: DualPidConfig<f32>,
@@ -45,6 +45,8 @@ pub struct RunResult {
     pub interrupted: bool,
     /// Evaluations spent (genomes scored plus the optimizer's own plant experiments).
     pub evaluations: usize,
+    /// How the optimizer chose `best` (what `best_so_far` means in `history`).
+    pub selection: Selection,
 }
 
 /// Runs `optimizer` for at most `settings.generations` generations (fewer if its stop rule
@@ -112,5 +114,6 @@ fn report(closed_loop: &ClosedLoop, outcome: SearchOutcome) -> RunResult {
         ae_test,
         interrupted: outcome.interrupted,
         evaluations: outcome.evaluations,
+        selection: outcome.selection,
     }
 }

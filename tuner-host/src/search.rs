@@ -26,5 +26,5 @@ pub mod space;
 
 pub use algorithm::Algorithm;
 pub use driver::{search, Generation, Limits, SearchOutcome};
-pub use optimizer::{Optimizer, TunerRng};
+pub use optimizer::{Optimizer, Selection, TunerRng};
 pub use space::SearchBox;

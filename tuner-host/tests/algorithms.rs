@@ -16,7 +16,7 @@ use tuner_host::genome::{Channel, Fitness, Genome};
 use tuner_host::run::{self, RunSettings};
 use tuner_host::search::classical::{self, ExperimentSettings, FopdtModel};
 use tuner_host::search::ep::{EpSettings, Mutation};
-use tuner_host::search::{self, Algorithm, Limits, SearchBox};
+use tuner_host::search::{self, Algorithm, Limits, SearchBox, Selection};
 
 const EP3: EpSettings = EpSettings {
     population: 20,
@@ -255,5 +255,60 @@ fn every_algorithm_tunes_a_fopdt_plant_near_the_simc_gains() {
             "{}: AE {ae} > {factor} × SIMC's {simc}",
             algorithm.name()
         );
+    }
+}
+
+/// What the figures and `generations.csv` show is the individual that is emitted: the last
+/// generation's best is the run's, its best-so-far is that individual's score, the score
+/// never rises (per channel for the per-channel selection, the sum otherwise), and the
+/// score is one the individual (or, per channel, its triple) really got.
+#[test]
+fn every_algorithm_s_best_so_far_is_the_emitted_individual_s_and_never_rises() {
+    let plant = fopdt();
+    for algorithm in Algorithm::ALL {
+        let mut objective = Evaluator::new(plant, Route::train(), ScalarKind::F32, false);
+        let outcome = search_fn(algorithm, 3, 200, &mut objective);
+        let name = algorithm.name();
+        let last = outcome.history.last().unwrap();
+        assert_eq!(last.best, outcome.best, "{name}");
+        assert_eq!(last.best_so_far, outcome.fitness, "{name}");
+        let scores: Vec<Fitness> = outcome.history.iter().map(|g| g.best_so_far).collect();
+        let individuals = || outcome.history.iter().flat_map(|g| g.individuals.iter());
+        match outcome.selection {
+            Selection::PerChannel => {
+                for channel in Channel::BOTH {
+                    assert!(
+                        scores
+                            .windows(2)
+                            .all(|w| w[1].of(channel) <= w[0].of(channel)),
+                        "{name} {}: rose",
+                        channel.name()
+                    );
+                    assert!(
+                        individuals()
+                            .any(|(g, f)| g.triple(channel) == outcome.best.triple(channel)
+                                && f.of(channel) == outcome.fitness.of(channel)),
+                        "{name}: the emitted {} triple was not evaluated with that AE",
+                        channel.name()
+                    );
+                }
+            }
+            Selection::Total => {
+                assert!(
+                    scores.windows(2).all(|w| w[1].total() <= w[0].total()),
+                    "{name}: the sum rose"
+                );
+                assert!(
+                    individuals().any(|(g, f)| *g == outcome.best && *f == outcome.fitness),
+                    "{name}: the emitted genome was not evaluated with that score"
+                );
+            }
+        }
+        let expected = if algorithm == Algorithm::Ep {
+            Selection::PerChannel
+        } else {
+            Selection::Total
+        };
+        assert_eq!(outcome.selection, expected, "{name}");
     }
 }

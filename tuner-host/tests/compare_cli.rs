@@ -57,7 +57,7 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
     let mut lines = one.lines();
     assert_eq!(
         lines.next(),
-        Some("algorithm,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,wall_s")
+        Some("algorithm,seed,evaluations,kp_linear,ki_linear,kd_linear,kp_angular,ki_angular,kd_angular,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,ae_unseen_linear,ae_unseen_angular,wall_s")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 7 * 2);
@@ -71,7 +71,7 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
         "ep-plus",
     ];
     for (i, row) in rows.iter().enumerate() {
-        assert_eq!(row.len(), 8);
+        assert_eq!(row.len(), 16);
         assert_eq!(row[0], names[i / 2]);
         assert_eq!(row[1], ["1", "2"][i % 2]);
         let expected = if matches!(row[0], "ziegler-nichols" | "simc") {
@@ -80,11 +80,53 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
             "150"
         };
         assert_eq!(row[2], expected, "{row:?}");
-        for v in &row[3..8] {
+        for v in &row[3..15] {
             let x: f64 = v.parse().unwrap();
             assert!(x.is_finite() && x >= 0.0, "{row:?}");
         }
     }
+    // A row is enough to pick a winner: its gains are what `tune` emits for that
+    // algorithm and seed, its AEs that file's header.
+    let ep_plus = rows
+        .iter()
+        .find(|r| r[0] == "ep-plus" && r[1] == "1")
+        .unwrap();
+    let o = run(
+        &[
+            "--algorithm",
+            "ep-plus",
+            "--seed",
+            "1",
+            "--budget",
+            "150",
+            "--emit",
+            "g.rs",
+            "--out",
+            "run",
+            "-q",
+        ],
+        a.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let gains = std::fs::read_to_string(a.path().join("g.rs")).unwrap();
+    let constant = |name: &str| {
+        let prefix =
+            format!("pub const {name}: ::pid_nostd::Gains<f32> = ::pid_nostd::Gains::new(");
+        gains
+            .lines()
+            .find_map(|l| l.strip_prefix(prefix.as_str()))
+            .and_then(|r| r.strip_suffix(");"))
+            .unwrap()
+            .split(", ")
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(ep_plus[3..6].to_vec(), constant("LINEAR"));
+    assert_eq!(ep_plus[6..9].to_vec(), constant("ANGULAR"));
+    assert!(gains.contains(&format!(
+        "// AE test: linear={} angular={}\n",
+        ep_plus[11], ep_plus[12]
+    )));
     let md = std::fs::read_to_string(a.path().join("cmp/compare.md")).unwrap();
     assert!(md.contains("| ep-plus |") && md.contains("unseen-variant AE median"));
 }

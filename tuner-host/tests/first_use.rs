@@ -153,3 +153,34 @@ fn a_plant_config_run_is_named_and_keeps_the_nominal_folder() {
     let report = std::fs::read_to_string(heavy.join("report.md")).unwrap();
     assert!(report.contains("parameters from `heavy.toml`"), "{report}");
 }
+
+#[test]
+fn generations_csv_ends_on_the_emitted_individual_s_score() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(
+        &[
+            "--algorithm",
+            "ep-plus",
+            "--budget",
+            "200",
+            "--emit",
+            "g.rs",
+            "--out",
+            "out",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("out/generations.csv")).unwrap();
+    let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
+    let gains = std::fs::read_to_string(dir.path().join("g.rs")).unwrap();
+    // ep-plus trains on the paper's objective: its score is the AE train it emits.
+    assert!(
+        gains.contains(&format!(
+            "// AE train: linear={} angular={}\n",
+            last[10], last[11]
+        )),
+        "{last:?}"
+    );
+}

@@ -1,9 +1,11 @@
 //! `tuner-host compare`: every algorithm over the same seeds at the same evaluation
 //! budget, on the same objective, scored the same way.
 //!
-//! `DIR/compare.csv` has one row per algorithm and seed:
-//! `algorithm,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,wall_s`.
-//! Every column but `wall_s` (a timing) is deterministic: the same command gives the same
+//! `DIR/compare.csv` has one row per algorithm and seed: [`COMPARE_HEADER`], i.e. the
+//! run's gains (the six the run would emit, as the controller gets them), its AE on the
+//! train and test routes (nominal plant, from rest), its mean AE on the test route over
+//! the [`UNSEEN_VARIANTS`] unseen plant variants (`NaN` on a preset without variants), and
+//! its wall time. Every column but `wall_s` (a timing) is deterministic: the same command gives the same
 //! values for any `--threads`. `DIR/compare.md` has the median and interquartile range per
 //! algorithm of the test AE (linear + angular, the test route is never trained on) and of
 //! the AE on the test route over [`UNSEEN_VARIANTS`] plant variants no run trained on.
@@ -12,6 +14,7 @@ use crate::evaluation::objective::{self, ObjectiveArgs};
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, ScalarKind};
 use crate::failure::{print_stdout, Failure};
+use crate::genome::{Channel, Genome};
 use crate::outputs::atomic as output;
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
@@ -25,14 +28,22 @@ use std::time::Instant;
 pub const UNSEEN_VARIANTS: usize = 16;
 
 /// Columns of `compare.csv`.
-pub const COMPARE_HEADER: [&str; 8] = [
+pub const COMPARE_HEADER: [&str; 16] = [
     "algorithm",
     "seed",
     "evaluations",
+    "kp_linear",
+    "ki_linear",
+    "kd_linear",
+    "kp_angular",
+    "ki_angular",
+    "kd_angular",
     "ae_train_linear",
     "ae_train_angular",
     "ae_test_linear",
     "ae_test_angular",
+    "ae_unseen_linear",
+    "ae_unseen_angular",
     "wall_s",
 ];
 
@@ -79,6 +90,9 @@ pub struct CompareRow {
     pub seed: u64,
     /// Evaluations spent.
     pub evaluations: usize,
+    /// The gains the run found (what `tuner-host --algorithm <a> --seed <s>` emits);
+    /// `None` if the run produced none.
+    pub gains: Option<Genome>,
     /// AE on the train route, nominal plant: (linear, angular).
     pub ae_train: (f32, f32),
     /// AE on the test route, nominal plant.
@@ -143,6 +157,7 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
                     algorithm,
                     seed,
                     evaluations: r.evaluations,
+                    gains: Some(r.best),
                     ae_train: (r.ae_train.linear, r.ae_train.angular),
                     ae_test: (r.ae_test.linear, r.ae_test.angular),
                     unseen: objective::unseen_variant_ae(
@@ -158,6 +173,7 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
                     algorithm,
                     seed,
                     evaluations: 0,
+                    gains: None,
                     ae_train: nan,
                     ae_test: nan,
                     unseen: nan,
@@ -253,16 +269,31 @@ pub fn write(dir: &Path, rows: &[CompareRow], md: &str) -> Result<(), output::Ou
         &dir.join("compare.csv"),
         &COMPARE_HEADER,
         rows.iter().map(|r| {
-            [
+            let mut row = vec![
                 r.algorithm.name().to_string(),
                 r.seed.to_string(),
                 r.evaluations.to_string(),
-                f(r.ae_train.0),
-                f(r.ae_train.1),
-                f(r.ae_test.0),
-                f(r.ae_test.1),
-                format!("{:.3}", r.wall_s),
-            ]
+            ];
+            for channel in Channel::BOTH {
+                let g = r.gains.map(|g| g.gains(channel));
+                row.extend(
+                    [g.map(|g| g.kp), g.map(|g| g.ki), g.map(|g| g.kd)]
+                        .map(|v| f(v.unwrap_or(f32::NAN))),
+                );
+            }
+            row.extend(
+                [
+                    r.ae_train.0,
+                    r.ae_train.1,
+                    r.ae_test.0,
+                    r.ae_test.1,
+                    r.unseen.0,
+                    r.unseen.1,
+                ]
+                .map(f),
+            );
+            row.push(format!("{:.3}", r.wall_s));
+            row
         }),
     )?;
     output::write_text(&dir.join("compare.md"), md)

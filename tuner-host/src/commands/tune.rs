@@ -120,7 +120,7 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
     if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} generation {pos}/{len} best AE {msg} [{elapsed_precise}]",
+        "{bar:40} generation {pos}/{len} emitted now: AE train {msg} [{elapsed_precise}]",
     ) {
         bar.set_style(style);
     }
@@ -299,10 +299,15 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             &stop,
             &mut |_, generation| {
                 bar.inc(1);
-                bar.set_message(format!(
-                    "linear={:.4} angular={:.4}",
-                    generation.best_so_far.linear, generation.best_so_far.angular
-                ));
+                // What the run would emit now, measured as the final table will be (AE
+                // on the train route from rest): for the paper's per-channel selection
+                // that pairing was never evaluated as such. One episode per generation,
+                // and only when the bar is drawn.
+                if !bar.is_hidden() {
+                    let config = reporter.config_for(&generation.best);
+                    let ae = reporter.fitness_from_rest(&config, &Route::train());
+                    bar.set_message(format!("linear={:.4} angular={:.4}", ae.linear, ae.angular));
+                }
             },
         )
     });

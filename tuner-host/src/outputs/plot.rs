@@ -21,7 +21,7 @@ mod generations;
 mod step;
 
 pub use compare::{compare_svg, compare_svg_string};
-pub use generations::{ae_svg, best_gains_per_generation, params_svg};
+pub use generations::{ae_svg, params_svg};
 pub use step::{step_svg, StepPanel};
 
 pub use canvas::PlotError;
@@ -43,7 +43,10 @@ pub fn write_run_figures(
     result: &RunResult,
 ) -> Result<(), PlotError> {
     output::write_text(&dir.join("params.svg"), &params_svg(&result.history)?)?;
-    output::write_text(&dir.join("ae.svg"), &ae_svg(&result.history)?)?;
+    output::write_text(
+        &dir.join("ae.svg"),
+        &ae_svg(&result.history, result.selection)?,
+    )?;
     let (train_route, test_route) = (Route::train(), Route::test());
     let response = |route: &Route| {
         closed_loop

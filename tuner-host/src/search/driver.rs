@@ -6,7 +6,7 @@
 //! the optimizer's stop rule holds, or the user interrupts. So `--algorithm X` swaps only
 //! the search: objective, RNG discipline and budget are the same for all.
 
-use super::optimizer::{Optimizer, TunerRng};
+use super::optimizer::{Optimizer, Selection, TunerRng};
 use crate::evaluation::Objective;
 use crate::genome::{Fitness, Genome};
 use rand_core::SeedableRng;
@@ -27,7 +27,12 @@ pub struct Limits {
 pub struct Generation {
     /// The individuals and their training fitness, in evaluation order.
     pub individuals: Vec<(Genome, Fitness)>,
-    /// Best fitness per channel over this and all earlier generations.
+    /// The optimizer's best genome after this generation: what the run would emit if it
+    /// stopped here.
+    pub best: Genome,
+    /// That genome's training fitness as the optimizer scores it (see
+    /// [`Selection`]: per channel, the best of each channel over this and all earlier
+    /// generations; by total, the lowest-sum genome's own AEs).
     pub best_so_far: Fitness,
 }
 
@@ -44,6 +49,8 @@ pub struct SearchOutcome {
     pub evaluations: usize,
     /// `true` if `stop` was set before a limit or the stop rule ended the search.
     pub interrupted: bool,
+    /// How the optimizer chose `best`.
+    pub selection: Selection,
 }
 
 /// Runs `optimizer` on `objective` within `limits`, every random choice drawn from one
@@ -79,9 +86,10 @@ pub fn search(
         let fitness = objective.evaluate(&batch);
         evaluations += batch.len();
         optimizer.tell(&batch, &fitness);
-        let best_so_far = optimizer.best().map(|(_, f)| f)?;
+        let (best, best_so_far) = optimizer.best()?;
         let generation = Generation {
             individuals: batch.into_iter().zip(fitness).collect(),
+            best,
             best_so_far,
         };
         on_generation(index, &generation);
@@ -97,5 +105,6 @@ pub fn search(
         fitness,
         evaluations,
         interrupted,
+        selection: optimizer.selection(),
     })
 }

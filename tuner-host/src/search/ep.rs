@@ -1,7 +1,7 @@
 //! Evolutionary Programming as in the paper (Nyberg, §2.3), with the readings SPEC §1
 //! decides where the paper is silent.
 
-use super::optimizer::{BestPerChannel, Optimizer, TunerRng};
+use super::optimizer::{BestPerChannel, Optimizer, Selection, TunerRng};
 use crate::genome::{Fitness, Genome};
 use rand_distr::{Distribution, Normal, StandardUniform};
 
@@ -101,6 +101,10 @@ pub fn initial_population(n: usize, rng: &mut TunerRng) -> Vec<Genome> {
 }
 
 impl Optimizer for Ep {
+    fn selection(&self) -> Selection {
+        Selection::PerChannel
+    }
+
     fn ask(&mut self, rng: &mut TunerRng) -> Vec<Genome> {
         let Some(parent) = self.parent else {
             return initial_population(self.settings.population, rng);

@@ -12,6 +12,20 @@ use crate::genome::{Channel, Fitness, Genome};
 /// Chosen because it is portable and reproducible across platforms and versions.
 pub type TunerRng = rand_chacha::ChaCha8Rng;
 
+/// How an optimizer picks the genome it reports: the one a run emits, and the meaning of
+/// the best-so-far columns and figures of the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Selection {
+    /// Per channel, the triple with that channel's lowest AE ([`BestPerChannel`]; the
+    /// paper's EP): each channel's best-so-far never increases, and the emitted genome
+    /// pairs the two triples (which may come from different individuals).
+    PerChannel,
+    /// The evaluated genome with the lowest sum of both channels ([`BestTotal`]; GA, PSO,
+    /// random search, EP+): the sum never increases, and each channel's best-so-far is
+    /// that genome's own AE, which may rise when the sum falls.
+    Total,
+}
+
 /// A batch-oriented (ask/tell) optimizer over [`Genome`]s.
 pub trait Optimizer {
     /// The next batch to evaluate.
@@ -21,6 +35,11 @@ pub trait Optimizer {
     fn tell(&mut self, batch: &[Genome], fitness: &[Fitness]);
     /// The best genome found so far and its fitness (per channel, see [`BestPerChannel`]).
     fn best(&self) -> Option<(Genome, Fitness)>;
+    /// How [`Optimizer::best`] is chosen. The default, [`Selection::Total`], is also right
+    /// for an optimizer that evaluates a single genome (the classical rules).
+    fn selection(&self) -> Selection {
+        Selection::Total
+    }
     /// `true` when the optimizer's own stopping rule holds.
     fn done(&self) -> bool {
         false

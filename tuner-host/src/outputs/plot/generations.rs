@@ -3,48 +3,14 @@
 use super::axis::Scale;
 use super::canvas::palette::{BLUE, BLUISH_GREEN, ORANGE, SKY_BLUE, VERMILLION};
 use super::canvas::{font, legend_strip, render, Key, PlotError, CAPTION_PX, LABEL_PX, TITLE_PX};
-use crate::genome::{Channel, Genome};
-use crate::search::Generation;
+use crate::genome::{Channel, Fitness, Genome};
+use crate::search::{Generation, Selection};
 use plotters::prelude::*;
 
 const SIZE: (u32, u32) = (1200, 540);
 const LEGEND_PX: u32 = 40;
 /// Opacity of the population's min–max band.
 const BAND_ALPHA: f64 = 0.35;
-
-/// The best individual after each generation: per channel, the gains with the lowest AE
-/// of that channel so far (earliest on a tie), the same per-channel choice that gives
-/// `best_so_far` and the run's `best`.
-pub fn best_gains_per_generation(history: &[Generation]) -> Vec<Genome> {
-    let mut best: [Option<(f32, [f64; 3])>; 2] = [None, None];
-    let mut out = Vec::with_capacity(history.len());
-    for generation in history {
-        for (genome, fitness) in &generation.individuals {
-            for (slot, channel) in best.iter_mut().zip(Channel::BOTH) {
-                let ae = fitness.of(channel);
-                let better = match slot {
-                    Some((b, _)) => ae < *b,
-                    None => !ae.is_nan(),
-                };
-                if better {
-                    *slot = Some((ae, genome.triple(channel)));
-                }
-            }
-        }
-        let fallback = generation
-            .individuals
-            .first()
-            .map_or(Genome([0.0; 6]), |(g, _)| *g);
-        let mut genome = fallback;
-        for (slot, channel) in best.iter().zip(Channel::BOTH) {
-            if let Some((_, triple)) = slot {
-                genome = genome.with_triple(channel, *triple);
-            }
-        }
-        out.push(genome);
-    }
-    out
-}
 
 fn channel_caption(channel: Channel, quantity: &str) -> String {
     match channel {
@@ -66,14 +32,14 @@ fn generation_axis(history: &[Generation]) -> std::ops::Range<i32> {
     0..last.max(1)
 }
 
-/// `params.svg`: the six gains of the best individual (see
-/// [`best_gains_per_generation`]) over generations, one panel per channel, on a log axis
-/// when they span decades.
+/// `params.svg`: the six gains of the best individual after each generation — the genome
+/// the run would emit had it stopped there ([`Generation::best`]) — one panel per channel,
+/// on a log axis when they span decades.
 ///
 /// # Errors
 /// Drawing failed.
 pub fn params_svg(history: &[Generation]) -> Result<String, PlotError> {
-    let best = best_gains_per_generation(history);
+    let best: Vec<Genome> = history.iter().map(|g| g.best).collect();
     let terms = [
         ("k_p", BLUE),
         ("k_i (per s)", VERMILLION),
@@ -123,13 +89,43 @@ pub fn params_svg(history: &[Generation]) -> Result<String, PlotError> {
     })
 }
 
-/// Min, median and max of the channel's AE over one generation's population (finite
-/// values only; `None` if there are none).
-fn spread(generation: &Generation, channel: Channel) -> Option<(f64, f64, f64)> {
+/// What one panel of `ae.svg` shows: a channel's AE, or the sum of both.
+#[derive(Clone, Copy)]
+enum Quantity {
+    Channel(Channel),
+    Sum,
+}
+
+impl Quantity {
+    fn of(self, f: &Fitness) -> f32 {
+        match self {
+            Quantity::Channel(c) => f.of(c),
+            Quantity::Sum => f.total(),
+        }
+    }
+
+    fn caption(self) -> String {
+        match self {
+            Quantity::Channel(c) => channel_caption(c, ""),
+            Quantity::Sum => "Sum of both channels (the score)".to_string(),
+        }
+    }
+
+    fn unit(self) -> &'static str {
+        match self {
+            Quantity::Channel(c) => unit(c),
+            Quantity::Sum => "m/s + rad/s",
+        }
+    }
+}
+
+/// Min, median and max of `quantity` over one generation's population (finite values
+/// only; `None` if there are none).
+fn spread(generation: &Generation, quantity: Quantity) -> Option<(f64, f64, f64)> {
     let mut v: Vec<f64> = generation
         .individuals
         .iter()
-        .map(|(_, f)| f64::from(f.of(channel)))
+        .map(|(_, f)| f64::from(quantity.of(f)))
         .filter(|x| x.is_finite())
         .collect();
     v.sort_by(f64::total_cmp);
@@ -142,26 +138,44 @@ fn spread(generation: &Generation, channel: Channel) -> Option<(f64, f64, f64)> 
     Some((lo, median, hi))
 }
 
-/// `ae.svg`: per channel, the best AE so far after each generation, with the
+/// `ae.svg`: the AE of the individual the run emits after each generation, with the
 /// population's min–median–max band of that generation; log axis when it spans decades.
+/// Per channel for [`Selection::PerChannel`] (each line is that channel's best so far and
+/// never rises); for [`Selection::Total`] a third panel has the sum, the score that never
+/// rises, while each channel's line is the emitted genome's own AE.
 ///
 /// # Errors
 /// Drawing failed.
-pub fn ae_svg(history: &[Generation]) -> Result<String, PlotError> {
+pub fn ae_svg(history: &[Generation], selection: Selection) -> Result<String, PlotError> {
+    let (quantities, best_label): (Vec<Quantity>, &str) = match selection {
+        Selection::PerChannel => (
+            Channel::BOTH.map(Quantity::Channel).to_vec(),
+            "best AE so far",
+        ),
+        Selection::Total => (
+            vec![
+                Quantity::Channel(Channel::Linear),
+                Quantity::Channel(Channel::Angular),
+                Quantity::Sum,
+            ],
+            "the emitted individual (lowest sum so far)",
+        ),
+    };
     render(SIZE, |root| {
         let root = root.titled("AE over generations", font(TITLE_PX))?;
         let (panels, legend) = root.split_vertically(root.dim_in_pixel().1 - LEGEND_PX);
-        for (area, channel) in panels.split_evenly((1, 2)).iter().zip(Channel::BOTH) {
+        let areas = panels.split_evenly((1, quantities.len()));
+        for (area, quantity) in areas.iter().zip(quantities.iter().copied()) {
             let spreads: Vec<(i32, (f64, f64, f64))> = history
                 .iter()
                 .enumerate()
-                .filter_map(|(g, gen)| Some((i32::try_from(g).ok()?, spread(gen, channel)?)))
+                .filter_map(|(g, gen)| Some((i32::try_from(g).ok()?, spread(gen, quantity)?)))
                 .collect();
             let best: Vec<(i32, f64)> = history
                 .iter()
                 .enumerate()
                 .filter_map(|(g, gen)| {
-                    let v = f64::from(gen.best_so_far.of(channel));
+                    let v = f64::from(quantity.of(&gen.best_so_far));
                     Some((i32::try_from(g).ok()?, v)).filter(|_| v.is_finite())
                 })
                 .collect();
@@ -171,7 +185,7 @@ pub fn ae_svg(history: &[Generation]) -> Result<String, PlotError> {
                 .chain(best.iter().map(|(_, v)| *v));
             let scale = Scale::fit(values, true);
             let mut chart = ChartBuilder::on(area)
-                .caption(channel_caption(channel, ""), font(CAPTION_PX))
+                .caption(quantity.caption(), font(CAPTION_PX))
                 .margin(12)
                 .x_label_area_size(44)
                 .y_label_area_size(72)
@@ -181,7 +195,7 @@ pub fn ae_svg(history: &[Generation]) -> Result<String, PlotError> {
                 .x_desc("generation")
                 .y_desc(format!(
                     "AE, mean |error| ({}{})",
-                    unit(channel),
+                    quantity.unit(),
                     scale.suffix()
                 ))
                 .y_label_formatter(&|v| scale.label(*v))
@@ -216,7 +230,7 @@ pub fn ae_svg(history: &[Generation]) -> Result<String, PlotError> {
         legend_strip(
             &legend,
             &[
-                (Key::Line(BLUE, 3), "best AE so far"),
+                (Key::Line(BLUE, 3), best_label),
                 (Key::Line(ORANGE, 2), "population median"),
                 (Key::Band(SKY_BLUE, BAND_ALPHA), "population min–max"),
             ],
@@ -227,34 +241,27 @@ pub fn ae_svg(history: &[Generation]) -> Result<String, PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::genome::Fitness;
 
-    fn individual(genes: [f64; 6], linear: f32, angular: f32) -> (Genome, Fitness) {
-        (Genome(genes), Fitness { linear, angular })
+    fn generation(best: [f64; 6], linear: f32, angular: f32) -> Generation {
+        let fitness = Fitness { linear, angular };
+        Generation {
+            individuals: vec![(Genome(best), fitness)],
+            best: Genome(best),
+            best_so_far: fitness,
+        }
     }
 
     #[test]
-    fn the_best_individual_takes_each_channel_from_its_own_best_so_far() {
-        let best_so_far = Fitness {
-            linear: 0.0,
-            angular: 0.0,
-        };
+    fn a_total_selection_gets_a_third_panel_for_the_sum() {
         let history = vec![
-            Generation {
-                individuals: vec![
-                    individual([1.0, 1.0, 1.0, 2.0, 2.0, 2.0], 0.5, 0.1),
-                    individual([3.0, 3.0, 3.0, 4.0, 4.0, 4.0], 0.2, 0.9),
-                ],
-                best_so_far,
-            },
-            Generation {
-                // Worse on both channels: the best stays.
-                individuals: vec![individual([5.0; 6], 0.3, 0.2)],
-                best_so_far,
-            },
+            generation([1.0; 6], 0.5, 0.1),
+            generation([2.0; 6], 0.2, 0.3),
+            generation([3.0; 6], 0.1, 0.3),
         ];
-        let best = best_gains_per_generation(&history);
-        assert_eq!(best[0].0, [3.0, 3.0, 3.0, 2.0, 2.0, 2.0]);
-        assert_eq!(best[1], best[0]);
+        let per_channel = ae_svg(&history, Selection::PerChannel).unwrap();
+        let total = ae_svg(&history, Selection::Total).unwrap();
+        assert!(!per_channel.contains("Sum of both channels"));
+        assert!(total.contains("Sum of both channels"));
+        assert!(total.contains("the emitted individual"));
     }
 }
