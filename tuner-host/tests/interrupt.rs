@@ -37,6 +37,10 @@ fn sigint_leaves_consistent_outputs_and_exits_130() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("interrupted after"), "{stderr}");
+    assert!(
+        stderr.contains("--emit skipped (gains.rs not written)"),
+        "the message must say the gains file was not written: {stderr}"
+    );
     let generations: usize = stderr
         .split("interrupted after ")
         .nth(1)

@@ -367,8 +367,12 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     }
     if result.interrupted {
         eprintln!(
-            "tuner-host: interrupted after {} generations; the outputs cover those",
-            result.history.len()
+            "tuner-host: interrupted after {} generations; the outputs cover those{}",
+            result.history.len(),
+            args.emit.as_ref().map_or_else(String::new, |p| format!(
+                "; --emit skipped ({} not written): an interrupted run's best is not its result",
+                p.display()
+            ))
         );
         return Ok(130);
     }

@@ -91,7 +91,9 @@ pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) 
     };
     let _ = write!(
         md,
-        "Reproduce with (the same seed gives the same bytes):\n\n```sh\n{command}\n```\n\n\
+        "Reproduce with (the same seed gives the same bytes; `tuner-host` is installed by \
+         `cargo install --locked --path tuner-host` from the repository, or run it as \
+         `cargo run --release -p tuner-host -- ...`):\n\n```sh\n{command}\n```\n\n\
          - seed: {}\n- plant: `{plant}`{}\n- algorithm: `{}`\n- generations: {} of {} \
          individuals, {} evaluations{}\n\n",
         settings.seed,
