@@ -301,7 +301,7 @@ const MAX_RAMP_STEPS: usize = 6;
 /// size until two successive k′ agree within 5 %: only then is the response linear.
 ///
 /// # Errors
-/// No model fits, or k′ still depends on the step size after [`MAX_RAMP_STEPS`] sizes.
+/// No model fits, or k′ still depends on the step size after six step sizes.
 pub fn step_model(
     plant: &AnyPlant,
     channel: Channel,
