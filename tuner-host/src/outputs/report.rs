@@ -7,6 +7,7 @@ use super::run_files;
 use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
+use crate::verdict::Verdict;
 use plant_model::{EpisodeReport, Route};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -21,15 +22,59 @@ const FIGURES: [(&str, &str); 3] = [
     ("step.svg", "Step response, train and test routes"),
 ];
 
+/// What `report.md` reports on: the run, its plant, its result and the verdict on it.
+#[derive(Clone, Copy, Debug)]
+pub struct Run<'a> {
+    /// The run's settings.
+    pub settings: &'a RunSettings,
+    /// The plant preset's name.
+    pub plant: &'a str,
+    /// The `--plant-config` file the preset's parameters came from, if any.
+    pub plant_config: Option<&'a Path>,
+    /// What the run found.
+    pub result: &'a RunResult,
+    /// The verdict on it.
+    pub verdict: &'a Verdict,
+}
+
+/// The "Verdict" section of `report.md` (SPEC §9).
+pub fn verdict_markdown(verdict: &Verdict) -> String {
+    let mut md = String::from(
+        "## Verdict\n\nThe winner re-run from rest on the train and test routes: a sustained \
+         oscillation in a step's last second (at least two swings through the mean beyond ±1 % of \
+         the step, at least ±0.005, a half peak-to-peak over 2 % of the step, at least 0.01, and \
+         not dying out), a steady-state error above 2 % of the step (at least \
+         0.01) with the command not held at its limit, and an AE more than 20 % worse than the \
+         SIMC rule's from its step test on the same plant are warnings.\n\n",
+    );
+    if verdict.warnings.is_empty() {
+        md.push_str("No warning.\n");
+    }
+    for line in verdict.lines() {
+        let _ = writeln!(md, "- {line}");
+    }
+    if let Some((train, test)) = verdict.baseline {
+        let _ = writeln!(
+            md,
+            "\nSIMC baseline (step test, same plant and scalar): AE (linear + angular) {:.4} on the train route, {:.4} on the test route.",
+            train.total(),
+            test.total()
+        );
+    }
+    md.push('\n');
+    md
+}
+
 /// The text of `report.md`. `steps` are the step responses' metrics by route name;
 /// `figures` says whether the SVGs were written beside it.
-pub fn markdown(
-    settings: &RunSettings,
-    plant: &str,
-    result: &RunResult,
-    steps: &[(&str, &EpisodeReport)],
-    figures: bool,
-) -> String {
+pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) -> String {
+    let Run {
+        settings,
+        plant,
+        plant_config,
+        result,
+        verdict,
+    } = *run;
     // The paper's EP runs an experiment preset; the other searches only borrow its number.
     let what = match settings.algorithm.split_whitespace().next() {
         Some("ep") | None => format!("experiment {}", settings.experiment),
@@ -47,9 +92,13 @@ pub fn markdown(
     let _ = write!(
         md,
         "Reproduce with (the same seed gives the same bytes):\n\n```sh\n{command}\n```\n\n\
-         - seed: {}\n- plant: `{plant}`\n- algorithm: `{}`\n- generations: {} of {} \
+         - seed: {}\n- plant: `{plant}`{}\n- algorithm: `{}`\n- generations: {} of {} \
          individuals, {} evaluations{}\n\n",
         settings.seed,
+        plant_config.map_or_else(String::new, |c| format!(
+            ", parameters from `{}` (`--plant-config`)",
+            c.display()
+        )),
         settings.algorithm,
         result.history.len(),
         settings.population,
@@ -62,7 +111,9 @@ pub fn markdown(
     );
     md.push_str("## Result\n\nThe paper's Table 3 for this run (AE = mean |error| on the route, from rest; linear in m/s, angular in rad/s):\n\n");
     md.push_str(&run_files::summary_markdown(settings.experiment, result));
-    md.push_str("\n## Figures\n\n");
+    md.push('\n');
+    md.push_str(&verdict_markdown(verdict));
+    md.push_str("## Figures\n\n");
     if figures {
         for (file, alt) in FIGURES {
             let _ = writeln!(md, "![{alt}]({file})\n");
@@ -110,27 +161,22 @@ pub fn markdown(
 /// The first file that could not be drawn or written.
 pub fn write(
     dir: &Path,
-    settings: &RunSettings,
-    plant: &str,
+    run: &Run<'_>,
     closed_loop: &ClosedLoop,
-    result: &RunResult,
     plot: bool,
 ) -> Result<(), PlotError> {
     if plot {
-        plot::write_run_figures(dir, closed_loop, result)?;
+        plot::write_run_figures(dir, closed_loop, run.result)?;
     }
     let mut steps = Vec::new();
     for (name, route) in [("train", Route::train()), ("test", Route::test())] {
         // An invalid best configuration cannot reach here (the run built it); its report
         // would simply have no step rows.
-        if let Ok((report, _)) = closed_loop.step_response(&result.config, &route) {
+        if let Ok((report, _)) = closed_loop.step_response(&run.result.config, &route) {
             steps.push((name, report));
         }
     }
     let steps: Vec<(&str, &EpisodeReport)> = steps.iter().map(|(n, r)| (*n, r)).collect();
-    output::write_text(
-        &dir.join("report.md"),
-        &markdown(settings, plant, result, &steps, plot),
-    )?;
+    output::write_text(&dir.join("report.md"), &markdown(run, &steps, plot))?;
     Ok(())
 }
