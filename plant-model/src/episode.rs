@@ -97,90 +97,171 @@ pub fn run_episode_carry_over<T: Scalar, P: Plant, O: Observer + ?Sized>(
     initial_measurement: Twist<f32>,
     observer: &mut O,
 ) -> EpisodeReport {
-    controller.reset();
-    let mut linear = ChannelAccumulator::new();
-    let mut angular = ChannelAccumulator::new();
-    let mut y = initial_measurement;
-    let mut last_valid = Twist::new(0.0, 0.0);
-    let mut diverged = false;
-    let mut current_segment = usize::MAX;
-    let mut previous_setpoint = Twist::new(0.0, 0.0);
+    let [report] = lockstep(
+        core::array::from_mut(controller),
+        core::array::from_mut(plant),
+        route,
+        [initial_measurement],
+        |_, sample| observer.observe(sample),
+    );
+    report
+}
 
-    for (k, (segment, r)) in route.setpoints().enumerate() {
-        if !diverged {
-            if valid(y) {
-                last_valid = y;
+/// `L` episodes from rest in lockstep, lane `i` being `controllers[i]` on `plants[i]`:
+/// each report is bit for bit the one [`run_episode`] gives for that pair alone (every
+/// lane does exactly its own operations, in its own order), only faster, because the
+/// lanes' independent chains of arithmetic interleave (see [`Plant::step_lanes`]).
+pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
+    controllers: &mut [DualPid<T>; L],
+    plants: &mut [P; L],
+    route: &Route,
+) -> [EpisodeReport; L] {
+    for plant in plants.iter_mut() {
+        plant.reset();
+    }
+    lockstep(
+        controllers,
+        plants,
+        route,
+        [Twist::new(0.0, 0.0); L],
+        |_, _| {},
+    )
+}
+
+/// The scoring state of one lane.
+struct Lane {
+    linear: ChannelAccumulator,
+    angular: ChannelAccumulator,
+    y: Twist<f32>,
+    last_valid: Twist<f32>,
+    diverged: bool,
+}
+
+impl Lane {
+    /// `y_k` checked for divergence, and the measurement it is scored as.
+    #[inline]
+    fn scored(&mut self, r: Twist<f32>) -> Twist<f32> {
+        if !self.diverged {
+            if valid(self.y) {
+                self.last_valid = self.y;
             } else {
-                diverged = true;
+                self.diverged = true;
             }
         }
-        let scored = if diverged {
+        if self.diverged {
             Twist::new(r.linear + DIVERGED_ERROR, r.angular + DIVERGED_ERROR)
         } else {
-            y
-        };
+            self.y
+        }
+    }
+
+    fn finish(mut self) -> EpisodeReport {
+        self.linear.end_segment();
+        self.angular.end_segment();
+        if !self.diverged && valid(self.y) {
+            self.last_valid = self.y;
+        } else {
+            self.diverged = true;
+        }
+        EpisodeReport {
+            linear: self.linear.finish(),
+            angular: self.angular.finish(),
+            final_measurement: self.last_valid,
+            diverged: self.diverged,
+        }
+    }
+}
+
+/// The episode runner: resets the controllers (not the plants), then runs the route from
+/// `initial` on every lane. Lane `i`'s samples go to `observe(i, ..)`.
+fn lockstep<T: Scalar, P: Plant, const L: usize>(
+    controllers: &mut [DualPid<T>; L],
+    plants: &mut [P; L],
+    route: &Route,
+    initial: [Twist<f32>; L],
+    mut observe: impl FnMut(usize, &Sample),
+) -> [EpisodeReport; L] {
+    for controller in controllers.iter_mut() {
+        controller.reset();
+    }
+    let mut lanes = initial.map(|y| Lane {
+        linear: ChannelAccumulator::new(),
+        angular: ChannelAccumulator::new(),
+        y,
+        last_valid: Twist::new(0.0, 0.0),
+        diverged: false,
+    });
+    let mut current_segment = usize::MAX;
+    let mut previous_setpoint = Twist::new(0.0, 0.0);
+    let mut commands = [Twist::new(0.0, 0.0); L];
+    let mut active = [false; L];
+    let mut next = [Twist::new(0.0, 0.0); L];
+    let mut scored = [Twist::new(0.0, 0.0); L];
+
+    for (k, (segment, r)) in route.setpoints().enumerate() {
+        for (lane, scored) in lanes.iter_mut().zip(&mut scored) {
+            *scored = lane.scored(r);
+        }
 
         if segment != current_segment {
             if let Some(previous) = route.segments().get(current_segment) {
-                linear.end_segment();
-                angular.end_segment();
+                for lane in &mut lanes {
+                    lane.linear.end_segment();
+                    lane.angular.end_segment();
+                }
                 previous_setpoint = previous.setpoint();
             }
             if let Some(s) = route.segments().get(segment) {
                 let samples = route.segment_samples(segment);
                 let is_step = s.shape == Shape::Step;
                 let step = |from: f32, to: f32| (is_step && from != to).then_some(from);
-                linear.begin_segment(
-                    segment,
-                    samples,
-                    step(previous_setpoint.linear, s.linear),
-                    s.linear,
-                    scored.linear,
-                );
-                angular.begin_segment(
-                    segment,
-                    samples,
-                    step(previous_setpoint.angular, s.angular),
-                    s.angular,
-                    scored.angular,
-                );
+                let step_linear = step(previous_setpoint.linear, s.linear);
+                let step_angular = step(previous_setpoint.angular, s.angular);
+                for (lane, y) in lanes.iter_mut().zip(&scored) {
+                    lane.linear
+                        .begin_segment(segment, samples, step_linear, s.linear, y.linear);
+                    lane.angular.begin_segment(
+                        segment,
+                        samples,
+                        step_angular,
+                        s.angular,
+                        y.angular,
+                    );
+                }
             }
             current_segment = segment;
         }
 
-        linear.push(k, r.linear, scored.linear);
-        angular.push(k, r.angular, scored.angular);
-
-        let command = if diverged {
-            Twist::new(0.0, 0.0)
-        } else {
-            let u = controller.update(to_scalar(r), to_scalar(y));
-            Twist::new(u.linear.to_f32(), u.angular.to_f32())
-        };
-        observer.observe(&Sample {
-            t_s: k as f32 * SAMPLE_TIME_S,
-            setpoint: r,
-            measurement: scored,
-            command,
-        });
-        if !diverged {
-            y = plant.step(command);
+        let rows = lanes.iter_mut().zip(controllers.iter_mut()).zip(&scored);
+        let outs = commands.iter_mut().zip(&mut active);
+        for (i, (((lane, controller), y), (command, on))) in rows.zip(outs).enumerate() {
+            lane.linear.push(k, r.linear, y.linear);
+            lane.angular.push(k, r.angular, y.angular);
+            *command = if lane.diverged {
+                Twist::new(0.0, 0.0)
+            } else {
+                let u = controller.update(to_scalar(r), to_scalar(lane.y));
+                Twist::new(u.linear.to_f32(), u.angular.to_f32())
+            };
+            *on = !lane.diverged;
+            observe(
+                i,
+                &Sample {
+                    t_s: k as f32 * SAMPLE_TIME_S,
+                    setpoint: r,
+                    measurement: *y,
+                    command: *command,
+                },
+            );
+        }
+        P::step_lanes(plants, &commands, &active, &mut next);
+        for ((lane, &y), &on) in lanes.iter_mut().zip(&next).zip(&active) {
+            if on {
+                lane.y = y;
+            }
         }
     }
-    linear.end_segment();
-    angular.end_segment();
-    if !diverged && valid(y) {
-        last_valid = y;
-    } else {
-        diverged = true;
-    }
-
-    EpisodeReport {
-        linear: linear.finish(),
-        angular: angular.finish(),
-        final_measurement: last_valid,
-        diverged,
-    }
+    lanes.map(Lane::finish)
 }
 
 /// Finite and within [`DIVERGENCE_LIMIT`] on both channels.

@@ -197,8 +197,15 @@ fn coulomb(velocity: f32, loss: f32) -> f32 {
     if libm::fabsf(velocity) <= loss {
         0.0
     } else {
-        velocity - libm::copysignf(loss, velocity)
+        velocity - copysign(loss, velocity)
     }
+}
+
+/// `libm::copysignf`, bit for bit (IEEE copysign is a bit operation), but inlined: the
+/// call was 6 % of a Husky run.
+#[inline]
+fn copysign(magnitude: f32, sign: f32) -> f32 {
+    f32::from_bits((magnitude.to_bits() & 0x7fff_ffff) | (sign.to_bits() & 0x8000_0000))
 }
 
 /// -1, 0 or 1.
@@ -229,6 +236,7 @@ fn lateral_side(c: &Coefficients, vy: f32, vs: f32, fwd: f32) -> (f32, f32) {
 }
 
 /// The slip-dependent coefficients, held over `schedule_every` substeps (module docs).
+#[derive(Clone, Copy)]
 struct Schedule {
     /// Velocity loss per substep (times `linear_decay`) of the rolling friction on `v`.
     linear_loss: f32,
@@ -316,39 +324,12 @@ impl Husky {
     }
 }
 
-impl Plant for Husky {
-    fn reset(&mut self) {
-        self.linear_m_s = 0.0;
-        self.angular_rad_s = 0.0;
-        self.residue_left = 0.0;
-        self.residue_right = 0.0;
-        self.delay.reset();
-        self.noise.reset();
-    }
-
-    fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
+impl Husky {
+    /// The end of a sample for this plant: velocities `v`, `w` and the sides' travel in
+    /// the period, to encoder counts, the velocity estimate, noise and delay.
+    #[inline]
+    fn measure(&mut self, v: f32, w: f32, travel_left: f32, travel_right: f32) -> Twist<f32> {
         let c = &self.c;
-        let (left, right) = Self::side_efforts(command);
-        let linear_push = c.linear_drive * (left + right);
-        let angular_push = c.angular_drive * (right - left);
-        let mut v = self.linear_m_s;
-        let mut w = self.angular_rad_s;
-        let mut travel_left = 0.0_f32;
-        let mut travel_right = 0.0_f32;
-        let mut schedule = Schedule::new(c, v, w, linear_push, angular_push);
-        let mut held = c.schedule_every;
-        for _ in 0..c.substeps {
-            if held == 0 {
-                schedule = Schedule::new(c, v, w, linear_push, angular_push);
-                held = c.schedule_every;
-            }
-            held -= 1;
-            v = coulomb((v + linear_push) * c.linear_decay, schedule.linear_loss);
-            w = coulomb(w + angular_push, schedule.angular_loss) * schedule.angular_factor;
-            let spin = w * c.half_track;
-            travel_left += (v - spin) * c.h;
-            travel_right += (v + spin) * c.h;
-        }
         self.linear_m_s = v;
         self.angular_rad_s = w;
 
@@ -366,5 +347,122 @@ impl Plant for Husky {
         );
         let estimate = self.noise.apply(estimate);
         self.delay.push(estimate)
+    }
+}
+
+/// The substeps of one sample for `L` plants with the same coefficients `c`, lane by lane
+/// the very operations of one plant, interleaved so that the lanes' chains (each substep
+/// depends on the last) overlap. `v`, `w` go in as the state at the start of the sample
+/// and come out at its end; returns each lane's travel of the left and right sides.
+#[inline]
+fn substeps<const L: usize>(
+    c: &Coefficients,
+    v: &mut [f32; L],
+    w: &mut [f32; L],
+    linear_push: &[f32; L],
+    angular_push: &[f32; L],
+) -> ([f32; L], [f32; L]) {
+    let mut travel_left = [0.0_f32; L];
+    let mut travel_right = [0.0_f32; L];
+    // Structure of arrays, so that the lane loop below reads like vector code.
+    let mut linear_loss = [0.0_f32; L];
+    let mut angular_loss = [0.0_f32; L];
+    let mut angular_factor = [0.0_f32; L];
+    let mut schedule = |v: &[f32; L], w: &[f32; L]| {
+        let lanes = v.iter().zip(w).zip(linear_push.iter().zip(angular_push));
+        let outs = linear_loss
+            .iter_mut()
+            .zip(&mut angular_loss)
+            .zip(&mut angular_factor);
+        for (((&v, &w), (&lp, &ap)), ((ll, al), af)) in lanes.zip(outs) {
+            let s = Schedule::new(c, v, w, lp, ap);
+            (*ll, *al, *af) = (s.linear_loss, s.angular_loss, s.angular_factor);
+        }
+        (linear_loss, angular_loss, angular_factor)
+    };
+    let (mut ll, mut al, mut af) = schedule(v, w);
+    let mut held = c.schedule_every;
+    for _ in 0..c.substeps {
+        if held == 0 {
+            (ll, al, af) = schedule(v, w);
+            held = c.schedule_every;
+        }
+        held -= 1;
+        let state = v.iter_mut().zip(w.iter_mut());
+        let travel = travel_left.iter_mut().zip(travel_right.iter_mut());
+        let push = linear_push.iter().zip(angular_push);
+        let sched = ll.iter().zip(&al).zip(&af);
+        for (((v, w), (tl, tr)), ((&lp, &ap), ((&ll, &al), &af))) in
+            state.zip(travel).zip(push.zip(sched))
+        {
+            *v = coulomb((*v + lp) * c.linear_decay, ll);
+            *w = coulomb(*w + ap, al) * af;
+            let spin = *w * c.half_track;
+            *tl += (*v - spin) * c.h;
+            *tr += (*v + spin) * c.h;
+        }
+    }
+    (travel_left, travel_right)
+}
+
+impl Plant for Husky {
+    fn reset(&mut self) {
+        self.linear_m_s = 0.0;
+        self.angular_rad_s = 0.0;
+        self.residue_left = 0.0;
+        self.residue_right = 0.0;
+        self.delay.reset();
+        self.noise.reset();
+    }
+
+    fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
+        let mut out = [Twist::new(0.0, 0.0)];
+        Self::step_lanes(core::array::from_mut(self), &[command], &[true], &mut out);
+        let [y] = out;
+        y
+    }
+
+    /// The lanes' substeps interleaved (see `substeps`) when they share their
+    /// coefficients, as a tuner's lanes do; lane by lane otherwise.
+    fn step_lanes<const L: usize>(
+        plants: &mut [Self; L],
+        commands: &[Twist<f32>; L],
+        active: &[bool; L],
+        out: &mut [Twist<f32>; L],
+    ) {
+        let Some(first) = plants.first() else {
+            return;
+        };
+        let c = first.c;
+        if L > 1 && plants.iter().any(|p| p.c != c) {
+            for (((plant, command), on), y) in plants.iter_mut().zip(commands).zip(active).zip(out)
+            {
+                let mut one = [*y];
+                Self::step_lanes(core::array::from_mut(plant), &[*command], &[*on], &mut one);
+                let [one] = one;
+                *y = one;
+            }
+            return;
+        }
+        let mut linear_push = [0.0_f32; L];
+        let mut angular_push = [0.0_f32; L];
+        for ((command, lp), ap) in commands.iter().zip(&mut linear_push).zip(&mut angular_push) {
+            let (left, right) = Self::side_efforts(*command);
+            *lp = c.linear_drive * (left + right);
+            *ap = c.angular_drive * (right - left);
+        }
+        let mut v = [0.0_f32; L];
+        let mut w = [0.0_f32; L];
+        for ((plant, v), w) in plants.iter().zip(&mut v).zip(&mut w) {
+            (*v, *w) = (plant.linear_m_s, plant.angular_rad_s);
+        }
+        let (travel_left, travel_right) = substeps(&c, &mut v, &mut w, &linear_push, &angular_push);
+        let lanes = plants.iter_mut().zip(active).zip(out);
+        let ends = v.iter().zip(&w).zip(travel_left.iter().zip(&travel_right));
+        for (((plant, &on), y), ((&v, &w), (&tl, &tr))) in lanes.zip(ends) {
+            if on {
+                *y = plant.measure(v, w, tl, tr);
+            }
+        }
     }
 }

@@ -56,8 +56,8 @@ mod plant;
 pub mod route;
 
 pub use episode::{
-    run_episode, run_episode_carry_over, run_episode_observed, EpisodeReport, Observer, Sample,
-    DIVERGED_ERROR, DIVERGENCE_LIMIT,
+    run_episode, run_episode_carry_over, run_episode_observed, run_episodes, EpisodeReport,
+    Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
 };
 pub use error::PlantError;
 pub use fopdt::{Fopdt, FopdtParams};

@@ -11,6 +11,27 @@ pub trait Plant {
     /// Holds `command` over one control period (zero-order hold) and returns the
     /// measurement at its end.
     fn step(&mut self, command: Twist<f32>) -> Twist<f32>;
+
+    /// One period of `L` plants in lockstep (the lanes of
+    /// [`run_episodes`](crate::run_episodes)): for each lane whose `active` is `true`,
+    /// `out[i] = plants[i].step(commands[i])` exactly, bit for bit; inactive lanes are
+    /// left untouched (plant and `out`). The default steps the lanes one after the other;
+    /// a preset overrides it to interleave the lanes' arithmetic (independent chains the
+    /// processor can overlap or vectorise) without changing any lane's operations.
+    fn step_lanes<const L: usize>(
+        plants: &mut [Self; L],
+        commands: &[Twist<f32>; L],
+        active: &[bool; L],
+        out: &mut [Twist<f32>; L],
+    ) where
+        Self: Sized,
+    {
+        for (((plant, &command), &on), y) in plants.iter_mut().zip(commands).zip(active).zip(out) {
+            if on {
+                *y = plant.step(command);
+            }
+        }
+    }
 }
 
 impl<P: Plant + ?Sized> Plant for &mut P {

@@ -5,7 +5,6 @@ use crate::genome::{Channel, Fitness, Genome};
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{ConfigError, DualPid, DualPidConfig, PidConfig, Scalar, Twist};
 use plant_model::{AnyPlant, EpisodeReport, Observer, Route};
-use rayon::prelude::*;
 
 /// The number type the controller runs on, in the tuner exactly as in the firmware.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -186,10 +185,8 @@ impl Evaluator {
             }
             return out;
         }
-        let this = &*self;
-        batch
-            .par_iter()
-            .map(|genome| this.fitness_from_rest(&this.config_for(genome), &this.route))
-            .collect()
+        let configs: Vec<DualPidConfig<f32>> =
+            batch.iter().map(|genome| self.config_for(genome)).collect();
+        crate::lanes::fitness_from_rest(self.scalar, &self.plant, &configs, &self.route)
     }
 }

@@ -20,7 +20,8 @@
 //! - [`objective`]: `--fitness`, `--robust K`, `--route-set dynamic:N`;
 //! - [`compare`]: `tuner-host compare`, every algorithm at the same budget;
 //! - [`fitness`]: the closed loop — `DualPid` (f32 or I16F16) against the plant — in
-//!   parallel, deterministic for any thread count;
+//!   parallel, deterministic for any thread count; [`lanes`]: a batch's episodes eight
+//!   at a time in lockstep;
 //! - [`run`]: the driver and the CSV / markdown files of a run;
 //! - [`emit`]: the generated gains file and its strict reader;
 //! - [`output`]: atomic file writing;
@@ -38,6 +39,7 @@ pub mod evaluate;
 pub mod fitness;
 pub mod ga;
 pub mod genome;
+pub mod lanes;
 pub mod objective;
 pub mod optimizer;
 pub mod output;

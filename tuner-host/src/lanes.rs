@@ -1,0 +1,118 @@
+//! Many genomes at once: the from-rest evaluations of a batch run [`LANES`] at a time in
+//! lockstep ([`plant_model::run_episodes`]), each lane bit for bit the episode it would be
+//! alone, so the processor overlaps the lanes' independent chains of arithmetic (a lone
+//! closed loop is one long dependency chain: latency-bound).
+//!
+//! Threads: the batch is cut into one contiguous part per thread of the current rayon pool
+//! and each part into lane groups, so two threads get equal work even for experiment 3's
+//! 20 genomes (two parts of 10: 8 + 2 lanes each). The grouping changes only the speed:
+//! no lane sees another, so the results are the same bytes for any thread count.
+
+use crate::fitness::{fitness_of, ScalarKind, UNFIT};
+use crate::genome::Fitness;
+use pid_nostd::fixed::types::I16F16;
+use pid_nostd::{DualPid, DualPidConfig, Scalar};
+use plant_model::{AnyPlant, Plant, Route};
+use rayon::prelude::*;
+
+/// Episodes run together. Eight `f32` lanes are two SSE registers on x86-64, and as many
+/// interleaved chains as the Husky's substep loop needs to hide its latency.
+pub const LANES: usize = 8;
+
+/// The fitness of every configuration from rest on `route`, in order: for each, exactly
+/// what [`crate::fitness::Evaluator::fitness_from_rest`] gives ([`UNFIT`] for a
+/// configuration the scalar type cannot represent). Runs on the current rayon pool.
+pub fn fitness_from_rest(
+    scalar: ScalarKind,
+    plant: &AnyPlant,
+    configs: &[DualPidConfig<f32>],
+    route: &Route,
+) -> Vec<Fitness> {
+    let threads = rayon::current_num_threads().max(1);
+    let part = configs.len().div_ceil(threads).max(1);
+    let groups: Vec<&[DualPidConfig<f32>]> = configs
+        .chunks(part)
+        .flat_map(|part| part.chunks(LANES))
+        .collect();
+    groups
+        .par_iter()
+        .with_max_len(1)
+        .flat_map_iter(|group| group_fitness(scalar, plant, group, route))
+        .collect()
+}
+
+/// One group of at most [`LANES`] configurations, on the narrowest lane count that holds it.
+fn group_fitness(
+    scalar: ScalarKind,
+    plant: &AnyPlant,
+    group: &[DualPidConfig<f32>],
+    route: &Route,
+) -> Vec<Fitness> {
+    match group.len() {
+        0 => Vec::new(),
+        1 => on_scalar::<1>(scalar, plant, group, route),
+        2 => on_scalar::<2>(scalar, plant, group, route),
+        3 | 4 => on_scalar::<4>(scalar, plant, group, route),
+        _ => on_scalar::<LANES>(scalar, plant, group, route),
+    }
+}
+
+fn on_scalar<const L: usize>(
+    scalar: ScalarKind,
+    plant: &AnyPlant,
+    group: &[DualPidConfig<f32>],
+    route: &Route,
+) -> Vec<Fitness> {
+    match scalar {
+        ScalarKind::F32 => on_plant::<f32, L>(plant, group, route),
+        ScalarKind::I16f16 => on_plant::<I16F16, L>(plant, group, route),
+    }
+}
+
+/// The plant's concrete type, so that its step inlines into the lockstep loop.
+fn on_plant<T: Scalar, const L: usize>(
+    plant: &AnyPlant,
+    group: &[DualPidConfig<f32>],
+    route: &Route,
+) -> Vec<Fitness> {
+    match plant {
+        AnyPlant::Husky(p) => run::<T, _, L>(*p, group, route),
+        AnyPlant::MorseLike(p) => run::<T, _, L>(*p, group, route),
+        AnyPlant::Fopdt(p) => run::<T, _, L>(*p, group, route),
+    }
+}
+
+/// `group` (at most `L`) in `L` lanes; spare lanes repeat a valid controller and are
+/// dropped, as are the lanes of configurations that do not build.
+fn run<T: Scalar, P: Plant + Copy, const L: usize>(
+    plant: P,
+    group: &[DualPidConfig<f32>],
+    route: &Route,
+) -> Vec<Fitness> {
+    let built: Vec<Option<DualPid<T>>> = group
+        .iter()
+        .map(|config| DualPid::new(config.map(T::from_f32)).ok())
+        .collect();
+    let Some(spare) = built.iter().flatten().next().copied() else {
+        return vec![unfit(); group.len()];
+    };
+    let mut lanes = built.iter().map(|pid| pid.unwrap_or(spare));
+    let mut controllers: [DualPid<T>; L] = core::array::from_fn(|_| lanes.next().unwrap_or(spare));
+    let mut plants = [plant; L];
+    let reports = plant_model::run_episodes(&mut controllers, &mut plants, route);
+    built
+        .iter()
+        .zip(&reports)
+        .map(|(pid, report)| match pid {
+            Some(_) => fitness_of(report),
+            None => unfit(),
+        })
+        .collect()
+}
+
+fn unfit() -> Fitness {
+    Fitness {
+        linear: UNFIT,
+        angular: UNFIT,
+    }
+}
