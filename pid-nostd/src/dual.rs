@@ -46,7 +46,7 @@ impl<T> DualPidConfig<T> {
 
 /// Two independent PID loops, linear and angular, updated together.
 #[derive(Clone, Copy, Debug)]
-pub struct DualPid<T> {
+pub struct DualPid<T: Scalar> {
     /// The linear-velocity loop.
     pub linear: Pid<T>,
     /// The angular-velocity loop.
@@ -94,6 +94,23 @@ impl<T: Scalar> DualPid<T> {
         Twist {
             linear: self.linear.update(setpoint.linear, measurement.linear),
             angular: self.angular.update(setpoint.angular, measurement.angular),
+        }
+    }
+
+    /// [`update`](DualPid::update) with measurements that may be missing: a `None`
+    /// channel holds its last output (see [`Pid::update_or_hold`]).
+    pub fn update_or_hold(
+        &mut self,
+        setpoint: Twist<T>,
+        measurement: Twist<Option<T>>,
+    ) -> Twist<T> {
+        Twist {
+            linear: self
+                .linear
+                .update_or_hold(setpoint.linear, measurement.linear),
+            angular: self
+                .angular
+                .update_or_hold(setpoint.angular, measurement.angular),
         }
     }
 

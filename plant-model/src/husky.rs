@@ -75,6 +75,7 @@
 //! Gaussian noise on top.
 
 use crate::delay::DelayLine;
+use crate::lanes::F32s;
 use crate::noise::NoiseSource;
 use crate::{HuskyParams, Plant, PlantError, SAMPLE_TIME_S};
 use pid_nostd::Twist;
@@ -192,87 +193,89 @@ impl Coefficients {
 }
 
 /// A velocity after a Coulomb impulse `loss`: stuck at 0 when the impulse can stop it.
-#[inline]
-fn coulomb(velocity: f32, loss: f32) -> f32 {
-    if libm::fabsf(velocity) <= loss {
-        0.0
-    } else {
-        velocity - copysign(loss, velocity)
-    }
-}
-
-/// `libm::copysignf`, bit for bit (IEEE copysign is a bit operation), but inlined: the
-/// call was 6 % of a Husky run.
-#[inline]
-fn copysign(magnitude: f32, sign: f32) -> f32 {
-    f32::from_bits((magnitude.to_bits() & 0x7fff_ffff) | (sign.to_bits() & 0x8000_0000))
+#[inline(always)]
+fn coulomb<const L: usize>(velocity: F32s<L>, loss: F32s<L>) -> F32s<L> {
+    let slides = velocity - velocity.sign_onto(loss);
+    velocity.abs().le(loss).select(F32s::splat(0.0), slides)
 }
 
 /// -1, 0 or 1.
-#[inline]
-fn sign(x: f32) -> f32 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+#[inline(always)]
+fn sign<const L: usize>(x: F32s<L>) -> F32s<L> {
+    let zero = F32s::splat(0.0);
+    let positive = x.gt(zero).select(F32s::splat(1.0), zero);
+    x.lt(zero).select(F32s::splat(-1.0), positive)
 }
 
 /// One side's part of the lateral law, given the wheels' sideways speed `vy = |ω|·L/2`,
 /// the side's rolling speed `vs` and the body's forward speed `fwd`: `(coulomb, viscous)`
 /// with `f = vy / sqrt(vy² + t0²·vs²)`, `e = clamp(t0²·vs·fwd / (vy² + t0²·vs²), 0, 1)`
 /// (the elasticity `d ln f / d ln |ω|` at fixed `fwd`), `coulomb = f·(1 − e)` and
-/// `viscous = f·e / |ω| = e·(L/2) / sqrt(vy² + t0²·vs²)`, s/m·m = s.
-fn lateral_side(c: &Coefficients, vy: f32, vs: f32, fwd: f32) -> (f32, f32) {
+/// `viscous = f·e / |ω| = e·(L/2) / sqrt(vy² + t0²·vs²)`, s/m·m = s; both 0 when
+/// `vy² + t0²·vs² <= 0` (computed anyway and dropped: no branch, so the lanes vectorise).
+#[inline(always)]
+fn lateral_side<const L: usize>(
+    c: &Coefficients,
+    vy: F32s<L>,
+    vs: F32s<L>,
+    fwd: F32s<L>,
+) -> (F32s<L>, F32s<L>) {
     let d2 = vy * vy + c.slip_ref_sq * (vs * vs);
-    if d2 <= 0.0 {
-        return (0.0, 0.0);
-    }
-    let inv = 1.0 / libm::sqrtf(d2);
+    let inv = d2.sqrt().recip();
     let e = (c.slip_ref_sq * (vs * fwd) * (inv * inv)).clamp(0.0, 1.0);
-    (vy * inv * (1.0 - e), c.half_wheelbase * inv * e)
+    let still = d2.le(F32s::splat(0.0));
+    let zero = F32s::splat(0.0);
+    (
+        still.select(zero, vy * inv * (1.0 - e)),
+        still.select(zero, c.half_wheelbase * inv * e),
+    )
 }
 
 /// The slip-dependent coefficients, held over `schedule_every` substeps (module docs).
 #[derive(Clone, Copy)]
-struct Schedule {
+struct Schedule<const L: usize> {
     /// Velocity loss per substep (times `linear_decay`) of the rolling friction on `v`.
-    linear_loss: f32,
+    linear_loss: F32s<L>,
     /// Yaw-rate loss per substep of the Coulomb-like friction on `ω`: rolling plus the
     /// Coulomb part of the lateral law.
-    angular_loss: f32,
+    angular_loss: F32s<L>,
     /// `1 / (1 + h·b·B²/(2J) + h·c_v/J)`: back-EMF and the lateral law's viscous part.
-    angular_factor: f32,
+    angular_factor: F32s<L>,
 }
 
-impl Schedule {
+impl<const L: usize> Schedule<L> {
     /// The coefficients at the state `(v, w)`, or, from rest, at the state the pushes give
     /// after one substep (the direction the robot starts in).
-    fn new(c: &Coefficients, v: f32, w: f32, linear_push: f32, angular_push: f32) -> Self {
-        let (v, w) = if v == 0.0 && w == 0.0 {
-            (linear_push * c.linear_decay, angular_push * c.angular_decay)
-        } else {
-            (v, w)
-        };
+    #[inline(always)]
+    fn new(c: &Coefficients, v: F32s<L>, w: F32s<L>, pushes: &Pushes<L>) -> Self {
+        let zero = F32s::splat(0.0);
+        let rest = v.eq(zero).and(w.eq(zero));
+        let v = rest.select(pushes.linear * c.linear_decay, v);
+        let w = rest.select(pushes.angular * c.angular_decay, w);
         let spin = w * c.half_track;
         let (left, right) = (v - spin, v + spin);
         // Rolling friction, Fc/2 on each side against that side's speed: on `v` when both
         // sides roll the same way, on `ω` when they roll opposite ways.
         let (sign_left, sign_right) = (sign(left), sign(right));
-        let same = 0.5 * libm::fabsf(sign_left + sign_right);
-        let opposite = 0.5 * libm::fabsf(sign_right - sign_left);
-        let vy = libm::fabsf(w) * c.half_wheelbase;
+        let same = 0.5 * (sign_left + sign_right).abs();
+        let opposite = 0.5 * (sign_right - sign_left).abs();
+        let vy = w.abs() * c.half_wheelbase;
         let (coulomb_left, viscous_left) = lateral_side(c, vy, left, v);
         let (coulomb_right, viscous_right) = lateral_side(c, vy, right, v);
         let k = 0.5 * c.lateral_friction;
         Self {
             linear_loss: c.linear_friction * same,
             angular_loss: c.angular_friction * opposite + k * (coulomb_left + coulomb_right),
-            angular_factor: 1.0 / (c.angular_inv_decay + k * (viscous_left + viscous_right)),
+            angular_factor: (F32s::splat(c.angular_inv_decay) + k * (viscous_left + viscous_right))
+                .recip(),
         }
     }
+}
+
+/// The velocity change per substep the held efforts drive, per lane.
+struct Pushes<const L: usize> {
+    linear: F32s<L>,
+    angular: F32s<L>,
 }
 
 /// `x` limited to [-1, 1]; NaN becomes 0 (a broken command must not drive the motors).
@@ -316,6 +319,7 @@ impl Husky {
     }
 
     /// The efforts a channel pair maps to, left and right, as the motor drivers see them.
+    #[inline]
     pub fn side_efforts(command: Twist<f32>) -> (f32, f32) {
         (
             effort(effort(command.linear) - effort(command.angular)),
@@ -351,56 +355,31 @@ impl Husky {
 }
 
 /// The substeps of one sample for `L` plants with the same coefficients `c`, lane by lane
-/// the very operations of one plant, interleaved so that the lanes' chains (each substep
-/// depends on the last) overlap. `v`, `w` go in as the state at the start of the sample
-/// and come out at its end; returns each lane's travel of the left and right sides.
-#[inline]
+/// the very operations of one plant, on all lanes at once (see [`F32s`]). `v`, `w` go in
+/// as the state at the start of the sample and come out at its end; returns each lane's
+/// travel of the left and right sides.
+#[inline(always)]
 fn substeps<const L: usize>(
     c: &Coefficients,
-    v: &mut [f32; L],
-    w: &mut [f32; L],
-    linear_push: &[f32; L],
-    angular_push: &[f32; L],
-) -> ([f32; L], [f32; L]) {
-    let mut travel_left = [0.0_f32; L];
-    let mut travel_right = [0.0_f32; L];
-    // Structure of arrays, so that the lane loop below reads like vector code.
-    let mut linear_loss = [0.0_f32; L];
-    let mut angular_loss = [0.0_f32; L];
-    let mut angular_factor = [0.0_f32; L];
-    let mut schedule = |v: &[f32; L], w: &[f32; L]| {
-        let lanes = v.iter().zip(w).zip(linear_push.iter().zip(angular_push));
-        let outs = linear_loss
-            .iter_mut()
-            .zip(&mut angular_loss)
-            .zip(&mut angular_factor);
-        for (((&v, &w), (&lp, &ap)), ((ll, al), af)) in lanes.zip(outs) {
-            let s = Schedule::new(c, v, w, lp, ap);
-            (*ll, *al, *af) = (s.linear_loss, s.angular_loss, s.angular_factor);
-        }
-        (linear_loss, angular_loss, angular_factor)
-    };
-    let (mut ll, mut al, mut af) = schedule(v, w);
+    v: &mut F32s<L>,
+    w: &mut F32s<L>,
+    pushes: &Pushes<L>,
+) -> (F32s<L>, F32s<L>) {
+    let mut travel_left = F32s::splat(0.0);
+    let mut travel_right = F32s::splat(0.0);
+    let mut schedule = Schedule::new(c, *v, *w, pushes);
     let mut held = c.schedule_every;
     for _ in 0..c.substeps {
         if held == 0 {
-            (ll, al, af) = schedule(v, w);
+            schedule = Schedule::new(c, *v, *w, pushes);
             held = c.schedule_every;
         }
         held -= 1;
-        let state = v.iter_mut().zip(w.iter_mut());
-        let travel = travel_left.iter_mut().zip(travel_right.iter_mut());
-        let push = linear_push.iter().zip(angular_push);
-        let sched = ll.iter().zip(&al).zip(&af);
-        for (((v, w), (tl, tr)), ((&lp, &ap), ((&ll, &al), &af))) in
-            state.zip(travel).zip(push.zip(sched))
-        {
-            *v = coulomb((*v + lp) * c.linear_decay, ll);
-            *w = coulomb(*w + ap, al) * af;
-            let spin = *w * c.half_track;
-            *tl += (*v - spin) * c.h;
-            *tr += (*v + spin) * c.h;
-        }
+        *v = coulomb((*v + pushes.linear) * c.linear_decay, schedule.linear_loss);
+        *w = coulomb(*w + pushes.angular, schedule.angular_loss) * schedule.angular_factor;
+        let spin = *w * c.half_track;
+        travel_left = travel_left + (*v - spin) * c.h;
+        travel_right = travel_right + (*v + spin) * c.h;
     }
     (travel_left, travel_right)
 }
@@ -444,19 +423,23 @@ impl Plant for Husky {
             }
             return;
         }
-        let mut linear_push = [0.0_f32; L];
-        let mut angular_push = [0.0_f32; L];
-        for ((command, lp), ap) in commands.iter().zip(&mut linear_push).zip(&mut angular_push) {
+        let mut pushes = Pushes::<L> {
+            linear: F32s::splat(0.0),
+            angular: F32s::splat(0.0),
+        };
+        let lanes = pushes.linear.0.iter_mut().zip(pushes.angular.0.iter_mut());
+        for (command, (linear, angular)) in commands.iter().zip(lanes) {
             let (left, right) = Self::side_efforts(*command);
-            *lp = c.linear_drive * (left + right);
-            *ap = c.angular_drive * (right - left);
+            *linear = c.linear_drive * (left + right);
+            *angular = c.angular_drive * (right - left);
         }
-        let mut v = [0.0_f32; L];
-        let mut w = [0.0_f32; L];
-        for ((plant, v), w) in plants.iter().zip(&mut v).zip(&mut w) {
+        let mut v = F32s::<L>::splat(0.0);
+        let mut w = F32s::<L>::splat(0.0);
+        for ((plant, v), w) in plants.iter().zip(&mut v.0).zip(&mut w.0) {
             (*v, *w) = (plant.linear_m_s, plant.angular_rad_s);
         }
-        let (travel_left, travel_right) = substeps(&c, &mut v, &mut w, &linear_push, &angular_push);
+        let (travel_left, travel_right) = substeps(&c, &mut v, &mut w, &pushes);
+        let (v, w, travel_left, travel_right) = (v.0, w.0, travel_left.0, travel_right.0);
         let lanes = plants.iter_mut().zip(active).zip(out);
         let ends = v.iter().zip(&w).zip(travel_left.iter().zip(&travel_right));
         for (((plant, &on), y), ((&v, &w), (&tl, &tr))) in lanes.zip(ends) {

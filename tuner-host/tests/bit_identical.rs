@@ -1,8 +1,8 @@
 //! The performance work must not change a single output byte: fixed-seed runs of every
 //! evaluation path (the paper's EP on each preset, a large batch, I16F16, carry-over, GA,
 //! EP+ on robust variants, `compare`) and `evaluate` are hashed file by file and compared
-//! with `tests/golden/outputs.fnv`, recorded on the commit before the optimizations (issue
-//! 14). A deliberate change of results (not of speed) rewrites it with
+//! with `tests/golden/outputs.fnv`, recorded with the code of `main` at a7fb40f, before
+//! the optimizations of issue 14 reached it. A deliberate change of results (not of speed) rewrites it with
 //! `UPDATE_GOLDEN=1 cargo test -p tuner-host --test bit_identical`; a speed-up never may.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
