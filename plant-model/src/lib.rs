@@ -32,8 +32,8 @@
 //! - [`controller_setup::default_controller`]: the controller setup each preset is tuned
 //!   with.
 //!
-//! Features: `serde` (derives), `std` (reserved for host extras; the crate needs nothing
-//! from `std` today).
+//! Features: `serde` (derives), `std` (host: the Husky's square root from `std`, which
+//! vectorises across the lanes of [`run_episodes`]; the same bits as `libm`'s).
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -49,6 +49,7 @@ mod error;
 mod fopdt;
 mod husky;
 mod husky_params;
+mod lanes;
 mod metrics;
 mod morse;
 pub mod noise;
@@ -56,8 +57,8 @@ mod plant;
 pub mod route;
 
 pub use episode::{
-    run_episode, run_episode_carry_over, run_episode_observed, EpisodeReport, Observer, Sample,
-    DIVERGED_ERROR, DIVERGENCE_LIMIT,
+    run_episode, run_episode_carry_over, run_episode_observed, run_episodes, EpisodeReport,
+    Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
 };
 pub use error::PlantError;
 pub use fopdt::{Fopdt, FopdtParams};
