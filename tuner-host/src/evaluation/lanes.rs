@@ -8,7 +8,7 @@
 //! 20 genomes (two parts of 10: 8 + 2 lanes each). The grouping changes only the speed:
 //! no lane sees another, so the results are the same bytes for any thread count.
 
-use crate::evaluation::fitness::{fitness_of, ScalarKind, UNFIT};
+use crate::evaluation::episode::{fitness_of, ScalarKind, UNFIT};
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{DualPid, DualPidConfig, Scalar};
