@@ -4,7 +4,7 @@
 Every figure is the median wall time of whole processes (start-up, imports and, for the
 tuner, its output files included), run one after another, one thread unless said.
 
-    python3 benches/compare.py [--repeat N] [--with-plain-2000]
+    python3 benches/compare.py [--repeat N] [--with-plain-2000] [--cpu]
 
 Builds the tuner first (`cargo build --release -p tuner-host`). The load average is
 printed with the table: on a shared machine, figures taken above a load of ~1.5 are only
@@ -12,6 +12,7 @@ indicative.
 """
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -24,15 +25,22 @@ TUNER = os.path.join(ROOT, "target", "release", "tuner-host")
 BENCHES = os.path.join(ROOT, "benches")
 
 
+CPU = False
+
+
 def wall_s(cmd, repeat):
-    """Median wall time of `repeat` runs of `cmd` (one warm-up run first)."""
+    """Median wall time of `repeat` runs of `cmd` (one warm-up run first); with `--cpu`,
+    the least CPU time (user + system) of the runs instead."""
     times = []
     for i in range(repeat + 1):
         start = time.perf_counter()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         if i > 0:
-            times.append(time.perf_counter() - start)
-    return statistics.median(times)
+            times.append(cpu if CPU else time.perf_counter() - start)
+    return min(times) if CPU else statistics.median(times)
 
 
 def tuner(out, plant, threads, extra=()):
@@ -54,7 +62,13 @@ def main():
     ap.add_argument("--with-plain-2000", action="store_true",
                     help="also time plain Python at 2000 x 10 (about 10x experiment 3)")
     ap.add_argument("--no-build", action="store_true")
+    ap.add_argument("--cpu", action="store_true",
+                    help="least CPU time of the runs instead of the median wall time: "
+                         "on a loaded machine, the better estimate of one thread's quiet "
+                         "wall time (meaningless for the 2-thread speed-up)")
     args = ap.parse_args()
+    global CPU
+    CPU = args.cpu
     if not args.no_build:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "tuner-host"], cwd=ROOT,
                        check=True)
@@ -78,8 +92,9 @@ def main():
         shutil.rmtree(out, ignore_errors=True)
     load_after = os.getloadavg()[0]
 
-    print("| work (one thread, whole process, median of %d) | tuner-host | plain Python | "
-          "numpy (population as one array) | × plain | × numpy |" % n)
+    what = "least CPU time of %d" % n if CPU else "median wall time of %d" % n
+    print("| work (one thread, whole process, %s) | tuner-host | plain Python | "
+          "numpy (population as one array) | × plain | × numpy |" % what)
     print("|---|---:|---:|---:|---:|---:|")
     for name, t, p, q in rows:
         print(f"| {name} | {fmt_s(t)} | {fmt_s(p) if p else '—'} | {fmt_s(q)} | "

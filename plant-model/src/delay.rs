@@ -44,6 +44,7 @@ impl<V: Copy> Delay<V> {
     }
 
     /// Puts `value` in, returns the value from `len` pushes ago.
+    #[inline]
     pub(crate) fn push(&mut self, value: V) -> V {
         match self.buffer.get_mut(self.next) {
             Some(slot) if self.len > 0 => {

@@ -89,6 +89,7 @@ impl Channel {
         })
     }
 
+    #[inline]
     fn step(&mut self, u: f32) -> f32 {
         let delayed = self.delay.push(u);
         self.y = self.a * self.y + self.b * delayed;
@@ -149,6 +150,7 @@ impl Plant for Fopdt {
         self.noise.reset();
     }
 
+    #[inline]
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
         let y = Twist::new(
             self.linear.step(command.linear),

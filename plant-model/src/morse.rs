@@ -171,6 +171,7 @@ impl Plant for MorseLike {
         self.noise.reset();
     }
 
+    #[inline]
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
         self.command.linear += command.linear;
         self.command.angular += command.angular;

@@ -138,6 +138,7 @@ impl NoiseSource {
     }
 
     /// `measurement` plus noise; untouched (and no draw) on a channel whose std is 0.
+    #[inline]
     pub(crate) fn apply(&mut self, measurement: Twist<f32>) -> Twist<f32> {
         let mut out = measurement;
         if self.setting.linear_std > 0.0 {
