@@ -52,6 +52,8 @@ evaluate() {
 }
 
 step "Cortex-M4F (f32) under QEMU mps2-an386 = tuner-host evaluate"
+# Build first: the timeout is for QEMU (a firmware that never exits), not for compiling.
+(cd "$fw" && cargo build --release --locked --bin firmware)
 (cd "$fw" && timeout 300 cargo run --release --locked --bin firmware) >"$tmp/m4.txt"
 evaluate "$fw/gains.rs" >"$tmp/host-f32.txt"
 cat "$tmp/m4.txt"
@@ -59,6 +61,7 @@ diff "$tmp/host-f32.txt" "$tmp/m4.txt"
 echo "= tuner-host evaluate --gains examples/firmware/gains.rs, byte for byte"
 
 step "Cortex-M0 (I16F16) under QEMU microbit = tuner-host evaluate"
+(cd "$fw" && cargo build --release --locked --target thumbv6m-none-eabi --bin firmware)
 (cd "$fw" && timeout 300 cargo run --release --locked --target thumbv6m-none-eabi --bin firmware) >"$tmp/m0.txt"
 evaluate "$fw/gains_q16.rs" >"$tmp/host-i16f16.txt"
 cat "$tmp/m0.txt"
