@@ -4,7 +4,7 @@
 use crate::AnyPlant;
 use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig};
 
-/// Output limit of the textbook controller used on `morse-like` and `fopdt`: wide enough
+/// Output limit of the textbook controller used on `morse-like`, `fopdt` and `sopdt`: wide enough
 /// never to bind in a sane run (the morse-like output is a velocity *increment* per
 /// sample; 10 m/s per sample is no limit at all), finite so validation passes.
 pub const TEXTBOOK_OUTPUT_LIMIT: f32 = 10.0;
@@ -19,7 +19,7 @@ pub const HUSKY_DERIVATIVE_FILTER_S: f32 = 0.04;
 ///   D on measurement (no kick at the route's steps), D filtered with
 ///   [`HUSKY_DERIVATIVE_FILTER_S`], conditional anti-windup with the integrator limited
 ///   to the effort range.
-/// - `morse-like`, `fopdt`: the paper's textbook PID (`u = kp·e + ki·∫e + kd·de/dt`):
+/// - `morse-like`, `fopdt`, `sopdt`: the paper's textbook PID (`u = kp·e + ki·∫e + kd·de/dt`):
 ///   D on error, no filter, no anti-windup (the paper has none), output and integrator
 ///   limited to ±[`TEXTBOOK_OUTPUT_LIMIT`] only so that a diverging candidate stays finite.
 pub fn default_controller(
@@ -32,7 +32,7 @@ pub fn default_controller(
             linear: husky_loop(gains_linear),
             angular: husky_loop(gains_angular),
         },
-        AnyPlant::MorseLike(_) | AnyPlant::Fopdt(_) => DualPidConfig {
+        AnyPlant::MorseLike(_) | AnyPlant::Fopdt(_) | AnyPlant::Sopdt(_) => DualPidConfig {
             linear: textbook_loop(gains_linear),
             angular: textbook_loop(gains_angular),
         },

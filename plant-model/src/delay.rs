@@ -18,9 +18,6 @@ pub(crate) struct Delay<V> {
 /// The delay of both channels of a plant.
 pub(crate) type DelayLine = Delay<Twist<f32>>;
 
-/// The delay of one FOPDT channel.
-pub(crate) type ScalarDelay = Delay<f32>;
-
 impl<V: Copy> Delay<V> {
     /// A delay of `len` samples, at most [`MAX_DELAY_SAMPLES`] (longer is cut to it; the
     /// constructors validate before), holding `zero` until filled.
@@ -65,12 +62,5 @@ impl DelayLine {
     /// A delay of `len` samples of twists, zero at first.
     pub(crate) const fn new(len: usize) -> Self {
         Self::with_zero(len, Twist::new(0.0, 0.0))
-    }
-}
-
-impl ScalarDelay {
-    /// A delay of `len` samples of one channel, zero at first.
-    pub(crate) const fn new(len: usize) -> Self {
-        Self::with_zero(len, 0.0)
     }
 }

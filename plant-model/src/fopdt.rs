@@ -1,18 +1,19 @@
 //! The `fopdt` preset: first order plus dead time on each channel, discretised exactly for
-//! a zero-order-hold input at 50 Hz.
+//! a zero-order-hold input at 50 Hz, fractions of a sample of dead time included.
 //!
-//! `G(s) = K·e^{−θs}/(τs + 1)` with `θ = d·T` a whole number of samples gives
-//! `y_{k+1} = a·y_k + K·(1 − a)·u_{k−d}`, `a = exp(−T/τ)`: from rest under a unit command
-//! from sample 0, `y_k = K·(1 − exp(−(k·T − θ)/τ))` for `k·T >= θ`, else 0.
+//! `G(s) = K·e^{−θs}/(τs + 1)`, `θ = (d + f)·T` with `d` whole and `0 <= f < 1`: over
+//! the period `[kT, (k+1)T]` the delayed input is `u_{k−d−1}` for the first `f·T` and
+//! `u_{k−d}` for the rest, so integrating exactly
+//! `y_{k+1} = a·y_k + K·(1 − α)·u_{k−d} + K·(α − a)·u_{k−d−1}`, `a = exp(−T/τ)`,
+//! `α = exp(−(1 − f)·T/τ)` (for a whole `θ`, `α = a`: the usual
+//! `y_{k+1} = a·y_k + K·(1 − a)·u_{k−d}`). From rest under a unit command from sample 0,
+//! `y_k = K·(1 − exp(−(k·T − θ)/τ))` for `k·T >= θ`, else 0, for any `θ`.
 
-use crate::delay::{ScalarDelay, MAX_DELAY_SAMPLES};
-use crate::error::{finite, non_negative, positive, PlantError};
+use crate::dead_time::{DeadTime, InputHistory};
+use crate::error::{finite, positive, PlantError};
 use crate::noise::{NoiseSource, SensorNoise};
 use crate::{Plant, SAMPLE_TIME_S};
 use pid_nostd::Twist;
-
-/// How far a dead time may be from a whole number of samples (f32 division is inexact).
-const WHOLE_SAMPLE_TOLERANCE: f32 = 1e-4;
 
 /// One FOPDT channel.
 ///
@@ -26,7 +27,8 @@ pub struct FopdtParams {
     pub gain: f32,
     /// Time constant τ, s (> 0).
     pub time_constant_s: f32,
-    /// Dead time θ, s: a whole number of 0.02 s samples (within 1e-4 sample), at most 63.
+    /// Dead time θ, s: from 0 to 63 samples (1.26 s), fractions of a 0.02 s sample
+    /// included (within 1e-4 sample of a whole number counts as whole).
     pub dead_time_s: f32,
 }
 
@@ -41,30 +43,14 @@ impl Default for FopdtParams {
 }
 
 impl FopdtParams {
-    /// The dead time in samples, validated.
+    /// Checks every field.
     ///
     /// # Errors
     /// [`PlantError::Invalid`] naming `gain`, `time_constant_s` or `dead_time_s`.
-    pub fn dead_time_samples(&self) -> Result<usize, PlantError> {
+    pub fn validate(&self) -> Result<(), PlantError> {
         finite(self.gain, "gain")?;
         positive(self.time_constant_s, "time_constant_s")?;
-        let theta = non_negative(self.dead_time_s, "dead_time_s")?;
-        let samples = theta / SAMPLE_TIME_S;
-        let whole = libm::roundf(samples);
-        if libm::fabsf(samples - whole) > WHOLE_SAMPLE_TOLERANCE {
-            return Err(PlantError::Invalid {
-                name: "dead_time_s",
-                reason: "must be a whole number of 0.02 s samples",
-            });
-        }
-        if whole > (MAX_DELAY_SAMPLES - 1) as f32 {
-            return Err(PlantError::Invalid {
-                name: "dead_time_s",
-                reason: "must be at most 63 samples (1.26 s)",
-            });
-        }
-        // `whole` is a whole number in 0..=63 here, so the conversion is exact.
-        Ok(whole as usize)
+        DeadTime::new(self.dead_time_s).map(|_| ())
     }
 }
 
@@ -72,32 +58,50 @@ impl FopdtParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Channel {
     a: f32,
-    b: f32,
+    /// Weight of `u_{k−d}`.
+    b_whole: f32,
+    /// Weight of `u_{k−d−1}` (0 for a whole dead time).
+    b_fraction: f32,
+    dead_time: DeadTime,
     y: f32,
-    delay: ScalarDelay,
+    history: InputHistory,
 }
 
 impl Channel {
     fn new(p: &FopdtParams) -> Result<Self, PlantError> {
-        let d = p.dead_time_samples()?;
+        p.validate()?;
+        let dead_time = DeadTime::new(p.dead_time_s)?;
         let a = libm::expf(-SAMPLE_TIME_S / p.time_constant_s);
+        let (b_whole, b_fraction) = if dead_time.fraction > 0.0 {
+            let alpha = libm::expf(-(1.0 - dead_time.fraction) * SAMPLE_TIME_S / p.time_constant_s);
+            (p.gain * (1.0 - alpha), p.gain * (alpha - a))
+        } else {
+            (p.gain * (1.0 - a), 0.0)
+        };
         Ok(Self {
             a,
-            b: p.gain * (1.0 - a),
+            b_whole,
+            b_fraction,
+            dead_time,
             y: 0.0,
-            delay: ScalarDelay::new(d),
+            history: InputHistory::new(),
         })
     }
 
     fn step(&mut self, u: f32) -> f32 {
-        let delayed = self.delay.push(u);
-        self.y = self.a * self.y + self.b * delayed;
+        self.history.push(u);
+        let whole = self.history.back(self.dead_time.whole);
+        self.y = self.a * self.y + self.b_whole * whole;
+        // A whole dead time keeps the two-term recursion (and its bits) exactly.
+        if self.b_fraction != 0.0 {
+            self.y += self.b_fraction * self.history.back(self.dead_time.whole + 1);
+        }
         self.y
     }
 
     fn reset(&mut self) {
         self.y = 0.0;
-        self.delay.reset();
+        self.history.reset();
     }
 }
 
@@ -115,8 +119,8 @@ impl Fopdt {
     ///
     /// # Errors
     /// [`PlantError::Invalid`] naming the bad field (of the linear channel first): a
-    /// non-finite gain, a time constant that is not > 0, a dead time that is negative,
-    /// longer than 63 samples or not a whole number of samples.
+    /// non-finite gain, a time constant that is not > 0, a dead time that is negative
+    /// or longer than 63 samples.
     pub fn new(linear: FopdtParams, angular: FopdtParams) -> Result<Self, PlantError> {
         Ok(Self {
             params: Twist::new(linear, angular),

@@ -21,7 +21,8 @@
 //! - [`Plant`]: one 50 Hz period per [`Plant::step`] (zero-order hold), measurement out.
 //! - Presets: [`Husky`] (physical skid-steer, effort in), [`MorseLike`] (the paper's
 //!   simulator as read in SPEC §1: velocity set directly, command accumulated),
-//!   [`Fopdt`] (first order plus dead time, exact discretisation); [`AnyPlant`] picks one
+//!   [`Fopdt`] and [`Sopdt`] (first and second order plus dead time, exact
+//!   discretisation for any dead time, fractions of a sample included); [`AnyPlant`] picks one
 //!   by name. Parameters are plain structs with documented defaults (feature `serde` to
 //!   load them from TOML); constructors validate them ([`PlantError`] names the field).
 //! - [`Route`]: segments of steps and ramps; [`Route::train`], [`Route::test`], seeded
@@ -43,6 +44,7 @@
 extern crate std;
 
 pub mod controller_setup;
+mod dead_time;
 mod delay;
 mod episode;
 mod error;
@@ -54,7 +56,9 @@ mod morse;
 pub mod noise;
 mod plant;
 pub mod route;
+mod sopdt;
 
+pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
     run_episode, run_episode_carry_over, run_episode_observed, EpisodeReport, Observer, Sample,
     DIVERGED_ERROR, DIVERGENCE_LIMIT,
@@ -68,6 +72,7 @@ pub use morse::{MorseLike, MorseLikeParams};
 pub use noise::SensorNoise;
 pub use plant::{AnyPlant, Plant};
 pub use route::{DynamicRouteConfig, Route, Segment, Shape, MAX_SEGMENTS};
+pub use sopdt::{Sopdt, SopdtParams};
 
 /// The control period, s: the paper's 50 samples per second.
 pub const SAMPLE_TIME_S: f32 = 0.02;

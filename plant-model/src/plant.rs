@@ -1,6 +1,8 @@
-//! The plant interface, and the three presets behind one type.
+//! The plant interface, and the four presets behind one type.
 
-use crate::{Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams};
+use crate::{
+    Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, Sopdt, SopdtParams,
+};
 use pid_nostd::Twist;
 
 /// A discrete-time plant sampled at 50 Hz.
@@ -23,7 +25,7 @@ impl<P: Plant + ?Sized> Plant for &mut P {
     }
 }
 
-/// Any of the three presets, chosen at run time (by name on the host's command line).
+/// Any of the four presets, chosen at run time (by name on the host's command line).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AnyPlant {
     /// The physical Husky model (effort in, velocity out).
@@ -32,13 +34,15 @@ pub enum AnyPlant {
     MorseLike(MorseLike),
     /// First order plus dead time on both channels.
     Fopdt(Fopdt),
+    /// Second order (two lags) plus dead time on both channels.
+    Sopdt(Sopdt),
 }
 
 impl AnyPlant {
     /// The preset names [`AnyPlant::preset`] knows.
-    pub const PRESETS: [&'static str; 3] = ["husky", "morse-like", "fopdt"];
+    pub const PRESETS: [&'static str; 4] = ["husky", "morse-like", "fopdt", "sopdt"];
 
-    /// The preset `name` (`"husky"`, `"morse-like"` or `"fopdt"`) with its default
+    /// The preset `name` (`"husky"`, `"morse-like"`, `"fopdt"` or `"sopdt"`) with its default
     /// parameters, or `None` for another name.
     pub fn preset(name: &str) -> Option<AnyPlant> {
         match name {
@@ -49,6 +53,9 @@ impl AnyPlant {
             "fopdt" => Fopdt::new(FopdtParams::default(), FopdtParams::default())
                 .ok()
                 .map(Self::Fopdt),
+            "sopdt" => Sopdt::new(SopdtParams::default(), SopdtParams::default())
+                .ok()
+                .map(Self::Sopdt),
             _ => None,
         }
     }
@@ -59,6 +66,7 @@ impl AnyPlant {
             Self::Husky(_) => "husky",
             Self::MorseLike(_) => "morse-like",
             Self::Fopdt(_) => "fopdt",
+            Self::Sopdt(_) => "sopdt",
         }
     }
 }
@@ -69,6 +77,7 @@ impl Plant for AnyPlant {
             Self::Husky(p) => p.reset(),
             Self::MorseLike(p) => p.reset(),
             Self::Fopdt(p) => p.reset(),
+            Self::Sopdt(p) => p.reset(),
         }
     }
 
@@ -77,6 +86,7 @@ impl Plant for AnyPlant {
             Self::Husky(p) => p.step(command),
             Self::MorseLike(p) => p.step(command),
             Self::Fopdt(p) => p.step(command),
+            Self::Sopdt(p) => p.step(command),
         }
     }
 }
@@ -96,5 +106,11 @@ impl From<MorseLike> for AnyPlant {
 impl From<Fopdt> for AnyPlant {
     fn from(p: Fopdt) -> Self {
         Self::Fopdt(p)
+    }
+}
+
+impl From<Sopdt> for AnyPlant {
+    fn from(p: Sopdt) -> Self {
+        Self::Sopdt(p)
     }
 }
