@@ -38,6 +38,7 @@ pub mod evaluate;
 pub mod fitness;
 pub mod ga;
 pub mod genome;
+pub mod identify;
 pub mod objective;
 pub mod optimizer;
 pub mod output;

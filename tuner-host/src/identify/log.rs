@@ -1,0 +1,138 @@
+//! A robot's log on the 50 Hz grid the plant models run on, read from a CSV file or a
+//! ROS 2 bag, with the checks that make a log worth fitting.
+
+use super::resample::{resample, Timed};
+use super::{csv_log, mcap_log, IdentifyError};
+use pid_nostd::Twist;
+use std::path::Path;
+
+/// The shortest log [`Log::read`] accepts, s.
+pub const MIN_DURATION_S: f64 = 5.0;
+
+/// Sample period of the grid, s (`plant_model::SAMPLE_TIME_S`, in f64).
+pub const SAMPLE_TIME_S: f64 = 0.02;
+
+/// One channel of a log on the grid: `command[k]` is held from sample `k` to `k + 1`
+/// (what the plant received), `measured[k]` is the measurement at sample `k`, taken before
+/// `command[k]` acts: the convention of `plant_model::Plant::step`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChannelLog {
+    /// Command, per sample.
+    pub command: Vec<f64>,
+    /// Measurement, per sample.
+    pub measured: Vec<f64>,
+}
+
+/// Both channels on the 50 Hz grid, `t_s[k] = t_s[0] + k · 0.02`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Log {
+    /// Time of each sample, s (from the log's own clock).
+    pub t_s: Vec<f64>,
+    /// The linear channel (m/s).
+    pub linear: ChannelLog,
+    /// The angular channel (rad/s).
+    pub angular: ChannelLog,
+}
+
+/// Which topics of a bag carry the commands and the odometry.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Topics {
+    /// `geometry_msgs/msg/Twist` or `TwistStamped`.
+    pub command: String,
+    /// `nav_msgs/msg/Odometry`.
+    pub odometry: String,
+}
+
+impl Default for Topics {
+    fn default() -> Self {
+        Self {
+            command: "/cmd_vel".into(),
+            odometry: "/odom".into(),
+        }
+    }
+}
+
+/// What a reader found before resampling: commands and measurements with their times, s.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawLog {
+    /// `(t, command)`, times strictly increasing.
+    pub commands: Vec<Timed>,
+    /// `(t, measurement)`, times strictly increasing.
+    pub measurements: Vec<Timed>,
+}
+
+impl Log {
+    /// Reads `path` (`.mcap`: a ROS 2 bag on `topics`; anything else: CSV), resamples it
+    /// onto the 50 Hz grid and checks it: at least [`MIN_DURATION_S`] of samples, and a
+    /// command that changes on each channel.
+    ///
+    /// # Errors
+    /// One line naming the file and the problem (SPEC §7's list).
+    pub fn read(path: &Path, topics: &Topics) -> Result<Log, IdentifyError> {
+        let is_mcap = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+        let raw = if is_mcap {
+            mcap_log::read(path, topics)?
+        } else {
+            csv_log::read(path)?
+        };
+        Self::from_raw(&raw).map_err(|e| e.in_file(path))
+    }
+
+    /// Resamples and checks `raw` (see [`Log::read`]).
+    ///
+    /// # Errors
+    /// Too short, or a channel without excitation.
+    pub fn from_raw(raw: &RawLog) -> Result<Log, IdentifyError> {
+        let log = resample(raw, SAMPLE_TIME_S);
+        let duration = log.len() as f64 * SAMPLE_TIME_S;
+        if duration < MIN_DURATION_S - 1e-9 {
+            return Err(IdentifyError::new(format!(
+                "{duration:.2} s of samples on the 50 Hz grid; at least {MIN_DURATION_S} s are needed"
+            )));
+        }
+        for (name, channel) in [("linear", &log.linear), ("angular", &log.angular)] {
+            let first = channel.command.first().copied().unwrap_or(0.0);
+            if channel.command.iter().all(|&u| u == first) {
+                return Err(IdentifyError::new(format!(
+                    "command_{name} never changes (it is {first} throughout): no excitation on the {name} channel"
+                )));
+            }
+        }
+        Ok(log)
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t_s.len()
+    }
+
+    /// `true` without samples.
+    pub fn is_empty(&self) -> bool {
+        self.t_s.is_empty()
+    }
+
+    /// The channels by name order (linear, angular).
+    pub fn channels(&self) -> Twist<&ChannelLog> {
+        Twist::new(&self.linear, &self.angular)
+    }
+
+    /// The commands as the plant models take them.
+    pub fn commands_f32(&self) -> Vec<Twist<f32>> {
+        self.linear
+            .command
+            .iter()
+            .zip(&self.angular.command)
+            .map(|(&l, &a)| Twist::new(l as f32, a as f32))
+            .collect()
+    }
+
+    /// Splits at the start of the held-out part: the first `1 − validation` of the
+    /// samples are for estimation. At least one sample on each side.
+    pub fn split(&self, validation: f64) -> usize {
+        let n = self.len();
+        let estimation = ((1.0 - validation) * n as f64).round() as usize;
+        estimation.clamp(1.min(n), n.saturating_sub(1))
+    }
+}

@@ -1,0 +1,129 @@
+//! A ROS 2 bag (MCAP, chunks uncompressed, zstd or lz4): commands as
+//! `geometry_msgs/msg/Twist` or `TwistStamped`, measurements as `nav_msgs/msg/Odometry`
+//! (`twist.twist.linear.x`, `twist.twist.angular.z`), each at its log time.
+
+use super::log::{RawLog, Topics};
+use super::messages::{self, type_name, Odometry, Twist, TwistStamped};
+use super::resample::Timed;
+use super::IdentifyError;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Reads the two topics of the bag at `path`.
+///
+/// # Errors
+/// The file is not a readable MCAP file; a topic has no messages (the message names the
+/// topics the bag has, with their types) or another type; a message does not decode or
+/// holds a non-finite velocity.
+pub fn read(path: &Path, topics: &Topics) -> Result<RawLog, IdentifyError> {
+    let in_file = |e: IdentifyError| e.in_file(path);
+    let bytes = std::fs::read(path)
+        .map_err(|e| in_file(IdentifyError::new(format!("cannot read: {e}"))))?;
+    let stream = mcap::MessageStream::new(&bytes)
+        .map_err(|e| in_file(IdentifyError::new(format!("not an MCAP file: {e}"))))?;
+    // Every topic seen, with its type, for the error that names them.
+    let mut seen: BTreeMap<String, String> = BTreeMap::new();
+    let mut commands: Vec<(u64, Twist)> = Vec::new();
+    let mut measurements: Vec<(u64, Twist)> = Vec::new();
+    for message in stream {
+        let message =
+            message.map_err(|e| in_file(IdentifyError::new(format!("corrupt MCAP: {e}"))))?;
+        let topic = &message.channel.topic;
+        let schema = message
+            .channel
+            .schema
+            .as_ref()
+            .map_or_else(String::new, |s| s.name.clone());
+        seen.entry(topic.clone()).or_insert_with(|| schema.clone());
+        let bad_type = |expected: &str| {
+            in_file(IdentifyError::new(format!(
+                "topic `{topic}` has type `{schema}`, expected {expected}"
+            )))
+        };
+        let undecodable = |e: messages::DecodeError| {
+            in_file(IdentifyError::new(format!(
+                "a `{schema}` message on `{topic}` at log time {} ns does not decode: {e}",
+                message.log_time
+            )))
+        };
+        if *topic == topics.command {
+            if message.channel.message_encoding != "cdr" {
+                return Err(bad_type("CDR-encoded messages"));
+            }
+            let twist = match schema.as_str() {
+                type_name::TWIST => messages::decode::<Twist>(&message.data),
+                type_name::TWIST_STAMPED => {
+                    messages::decode::<TwistStamped>(&message.data).map(|m| m.twist)
+                }
+                _ => {
+                    return Err(bad_type(&format!(
+                        "`{}` or `{}`",
+                        type_name::TWIST,
+                        type_name::TWIST_STAMPED
+                    )))
+                }
+            }
+            .map_err(undecodable)?;
+            commands.push((message.log_time, twist));
+        } else if *topic == topics.odometry {
+            if schema != type_name::ODOMETRY || message.channel.message_encoding != "cdr" {
+                return Err(bad_type(&format!("CDR `{}`", type_name::ODOMETRY)));
+            }
+            let odom = messages::decode::<Odometry>(&message.data).map_err(undecodable)?;
+            measurements.push((message.log_time, odom.twist.twist));
+        }
+    }
+    let have = || {
+        if seen.is_empty() {
+            "the bag has no messages at all".to_string()
+        } else {
+            let list: Vec<String> = seen.iter().map(|(t, s)| format!("{t} [{s}]")).collect();
+            format!("the bag has: {}", list.join(", "))
+        }
+    };
+    for (what, topic, series) in [
+        ("command", &topics.command, &commands),
+        ("odometry", &topics.odometry, &measurements),
+    ] {
+        if series.is_empty() {
+            return Err(in_file(IdentifyError::new(format!(
+                "no messages on the {what} topic `{topic}` ({})",
+                have()
+            ))));
+        }
+    }
+    let t0 = commands
+        .iter()
+        .chain(&measurements)
+        .map(|(t, _)| *t)
+        .min()
+        .unwrap_or(0);
+    let commands = timed(commands, t0, &topics.command).map_err(in_file)?;
+    let measurements = timed(measurements, t0, &topics.odometry).map_err(in_file)?;
+    Ok(RawLog {
+        commands,
+        measurements,
+    })
+}
+
+/// Sorted by log time, in s from `t0`; of messages with the same log time the last
+/// recorded wins (a bag's log times are not unique).
+fn timed(mut series: Vec<(u64, Twist)>, t0: u64, topic: &str) -> Result<Vec<Timed>, IdentifyError> {
+    series.sort_by_key(|(t, _)| *t); // stable: equal times keep their recorded order
+    let mut out: Vec<Timed> = Vec::with_capacity(series.len());
+    for (t, twist) in series {
+        let value = pid_nostd::Twist::new(twist.linear.x, twist.angular.z);
+        if !(value.linear.is_finite() && value.angular.is_finite()) {
+            return Err(IdentifyError::new(format!(
+                "a message on `{topic}` at log time {t} ns has a non-finite velocity ({}, {})",
+                value.linear, value.angular
+            )));
+        }
+        let t_s = (t - t0) as f64 * 1e-9;
+        match out.last_mut() {
+            Some(last) if last.t_s == t_s => last.value = value,
+            _ => out.push(Timed { t_s, value }),
+        }
+    }
+    Ok(out)
+}

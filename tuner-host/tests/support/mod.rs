@@ -1,0 +1,2 @@
+//! Shared by the identify tests.
+pub mod logs;
