@@ -57,6 +57,7 @@ pub mod noise;
 mod plant;
 pub mod route;
 mod sopdt;
+mod words;
 
 pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
@@ -73,6 +74,7 @@ pub use noise::SensorNoise;
 pub use plant::{AnyPlant, Plant};
 pub use route::{DynamicRouteConfig, Route, Segment, Shape, MAX_SEGMENTS};
 pub use sopdt::{Sopdt, SopdtParams};
+pub use words::{Words, MAX_WORDS};
 
 /// The control period, s: the paper's 50 samples per second.
 pub const SAMPLE_TIME_S: f32 = 0.02;

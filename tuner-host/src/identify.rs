@@ -193,7 +193,9 @@ fn sopdt_params(m: &LinearModel) -> SopdtParams {
 fn offset_warning(channel: &str, m: &LinearModel, command: &[f64]) -> Option<String> {
     let (lo, hi) = command
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
     let range = hi - lo;
     (m.input_offset.abs() > 0.02 * range).then(|| {
         format!(

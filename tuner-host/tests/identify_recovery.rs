@@ -52,7 +52,12 @@ fn fopdt_recovery_meets_the_issue_table() {
         let found = found.params();
         for (name, t, f, fit) in [
             ("linear", truth.linear, found.linear, id.fit_percent.linear),
-            ("angular", truth.angular, found.angular, id.fit_percent.angular),
+            (
+                "angular",
+                truth.angular,
+                found.angular,
+                id.fit_percent.angular,
+            ),
         ] {
             let what = format!("plant {i} {name}: truth {t:?}, found {f:?}, fit {fit:.2}");
             eprintln!("{what}");
@@ -61,7 +66,10 @@ fn fopdt_recovery_meets_the_issue_table() {
                 ((f.time_constant_s - t.time_constant_s) / t.time_constant_s).abs() <= 0.05,
                 "time constant: {what}"
             );
-            assert!((f.dead_time_s - t.dead_time_s).abs() <= 0.01, "dead time: {what}");
+            assert!(
+                (f.dead_time_s - t.dead_time_s).abs() <= 0.01,
+                "dead time: {what}"
+            );
             assert!(fit >= 90.0, "fit_percent: {what}");
         }
     }
@@ -89,13 +97,20 @@ fn sopdt_recovery_and_the_toml_reproduces_the_model() {
     eprintln!("{}", tuner_host::identify::lines(&id));
     for (t, f, fit) in [
         (truth.linear, found.params().linear, id.fit_percent.linear),
-        (truth.angular, found.params().angular, id.fit_percent.angular),
+        (
+            truth.angular,
+            found.params().angular,
+            id.fit_percent.angular,
+        ),
     ] {
         assert!(((f.gain - t.gain) / t.gain).abs() <= 0.03, "{t:?} {f:?}");
         // The sum of the lags and the dead time (the mean residence time) is what the
         // data pin down best; each lag alone is looser.
         let residence = |p: SopdtParams| p.time_constant_s + p.time_constant2_s + p.dead_time_s;
-        assert!(((residence(f) - residence(t)) / residence(t)).abs() <= 0.05, "{t:?} {f:?}");
+        assert!(
+            ((residence(f) - residence(t)) / residence(t)).abs() <= 0.05,
+            "{t:?} {f:?}"
+        );
         assert!(fit >= 90.0, "{fit}");
     }
     // PLANT.toml reads back as the same preset with the same parameters.

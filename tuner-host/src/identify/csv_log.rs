@@ -31,7 +31,11 @@ pub fn read(path: &Path) -> Result<RawLog, IdentifyError> {
         .map_err(|e| IdentifyError::new(format!("cannot read: {e}")).in_file(path))?;
     let headers = reader
         .headers()
-        .map_err(|e| in_file(IdentifyError::new(format!("cannot read the header row: {e}"))))?
+        .map_err(|e| {
+            in_file(IdentifyError::new(format!(
+                "cannot read the header row: {e}"
+            )))
+        })?
         .clone();
     let mut index = [0_usize; 5];
     for (slot, name) in index.iter_mut().zip(COLUMNS) {

@@ -14,8 +14,8 @@
 //!
 //! The measured speeds are encoder-quantized, so the simulated cost is piecewise flat in
 //! the parameters: Nelder–Mead (which compares costs, not slopes) minimises it, from the
-//! base parameters, for each extra delay from the base one up and down while the cost
-//! falls.
+//! base parameters, for each extra delay from 0 to 4 (and on while the cost falls); the
+//! best is polished by a second, smaller simplex.
 
 use super::log::Log;
 use super::solve::{nelder_mead, Bound};
@@ -25,6 +25,9 @@ use plant_model::{Husky, HuskyParams, Plant, SensorNoise, MAX_EXTRA_DELAY_SAMPLE
 /// The longest stretch the fit simulates, samples (60 s): a Husky's lags are a tenth of a
 /// second, so a minute of steps pins them; a longer log costs time, not accuracy.
 pub const MAX_FIT_SAMPLES: usize = 3000;
+
+/// Extra delays always tried (0 to this); longer ones while the cost falls.
+const SCAN_DELAYS: u8 = 4;
 
 /// Costs per Nelder–Mead run (one extra delay).
 const MAX_EVALUATIONS: usize = 160;
@@ -105,29 +108,23 @@ pub fn fit_husky(log: &Log, estimation: usize, base: &HuskyParams) -> HuskyFit {
             cost(p, delay)
         })
     };
-    let first_delay = base.extra_delay_samples.min(MAX_EXTRA_DELAY_SAMPLES);
-    let (mut best_p, mut best_cost) = run(&[0.0; 3], 0.2, first_delay);
-    let mut best_delay = first_delay;
-    for direction in [1_i16, -1] {
-        let mut delay = i16::from(first_delay);
-        let mut from = best_p.clone();
-        loop {
-            delay += direction;
-            let Ok(d) = u8::try_from(delay) else { break };
-            if d > MAX_EXTRA_DELAY_SAMPLES {
-                break;
-            }
-            let (p, c) = run(&from, 0.1, d);
-            if c < best_cost {
-                best_p.clone_from(&p);
-                best_cost = c;
-                best_delay = d;
-                from = p;
-            } else {
-                break;
-            }
+    // Each extra delay from the base parameters: a fit carried over from a neighbouring
+    // delay can sit in that delay's minimum (a heavier, slower robot mimics a delay).
+    let mut best: Option<(Vec<f64>, f64, u8)> = None;
+    let mut delay = 0_u8;
+    loop {
+        let (p, c) = run(&[0.0; 3], 0.2, delay);
+        let better = best.as_ref().is_none_or(|b| c < b.1);
+        if better {
+            best = Some((p, c, delay));
         }
+        // Every delay up to the scan's end, then on while the cost keeps falling.
+        if delay >= MAX_EXTRA_DELAY_SAMPLES || (delay >= SCAN_DELAYS && !better) {
+            break;
+        }
+        delay += 1;
     }
+    let (mut best_p, mut best_cost, best_delay) = best.unwrap_or((vec![0.0; 3], f64::INFINITY, 0));
     // A second, smaller simplex around the best: Nelder–Mead can stall on a flat step.
     let (p, c) = run(&best_p, 0.03, best_delay);
     if c < best_cost {

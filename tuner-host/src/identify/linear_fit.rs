@@ -27,8 +27,14 @@ const MAX_ITERATIONS: usize = 60;
 /// `fopdt` (`second_order = false`) or `sopdt` on the first `estimation` samples of
 /// `channel`.
 pub fn fit_channel(channel: &ChannelLog, estimation: usize, second_order: bool) -> LinearModel {
-    let u = channel.command.get(..estimation).unwrap_or(&channel.command);
-    let y = channel.measured.get(..estimation).unwrap_or(&channel.measured);
+    let u = channel
+        .command
+        .get(..estimation)
+        .unwrap_or(&channel.command);
+    let y = channel
+        .measured
+        .get(..estimation)
+        .unwrap_or(&channel.measured);
     let y0 = y.first().copied().unwrap_or(0.0);
     let max_delay = MAX_SCAN_DELAY.min(u.len() / 4);
     let starts = arx_scan(u, y, max_delay);

@@ -68,7 +68,11 @@ impl LinearModel {
             self.time_constant_s,
             self.time_constant2_s,
         );
-        let before = if self.gain != 0.0 { y0 / self.gain } else { 0.0 };
+        let before = if self.gain != 0.0 {
+            y0 / self.gain
+        } else {
+            0.0
+        };
         let input = |i: Option<usize>| {
             i.and_then(|i| u.get(i))
                 .map_or(before, |v| v + self.input_offset)
@@ -197,6 +201,9 @@ mod tests {
         let best = arx_scan(&u, &y, 10)[0];
         assert!((best.model.gain - 2.0).abs() < 1e-6, "{best:?}");
         assert!((best.model.time_constant_s - 0.3).abs() < 1e-6, "{best:?}");
-        assert!((best.model.dead_time_samples - 3.4).abs() < 1e-6, "{best:?}");
+        assert!(
+            (best.model.dead_time_samples - 3.4).abs() < 1e-6,
+            "{best:?}"
+        );
     }
 }

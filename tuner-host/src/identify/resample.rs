@@ -47,10 +47,17 @@ pub fn resample(raw: &RawLog, period_s: f64) -> Log {
             ci += 1;
         }
         // Measurement segment [mi, mi + 1] containing t.
-        while raw.measurements.get(mi + 1).is_some_and(|m| m.t_s <= t + eps) {
+        while raw
+            .measurements
+            .get(mi + 1)
+            .is_some_and(|m| m.t_s <= t + eps)
+        {
             mi += 1;
         }
-        let command = raw.commands.get(ci).map_or(Twist::new(0.0, 0.0), |c| c.value);
+        let command = raw
+            .commands
+            .get(ci)
+            .map_or(Twist::new(0.0, 0.0), |c| c.value);
         let measured = match (raw.measurements.get(mi), raw.measurements.get(mi + 1)) {
             (Some(a), _) if (t - a.t_s).abs() <= eps => a.value,
             (Some(a), Some(b)) => {
@@ -94,12 +101,17 @@ mod tests {
         };
         let log = resample(&raw, 0.02);
         assert_eq!(log.len(), 10);
-        assert_eq!(log.linear.command, (0..10).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(
+            log.linear.command,
+            (0..10).map(f64::from).collect::<Vec<_>>()
+        );
         assert_eq!(log.angular.measured[9], -9.0);
 
         // Commands at 25 Hz, measurements at 100 Hz with a ramp.
         let raw = RawLog {
-            commands: (0..5).map(|k| timed(k as f64 * 0.04, k as f64, 0.0)).collect(),
+            commands: (0..5)
+                .map(|k| timed(k as f64 * 0.04, k as f64, 0.0))
+                .collect(),
             measurements: (0..17)
                 .map(|k| timed(0.005 + k as f64 * 0.01, k as f64, 0.0))
                 .collect(),

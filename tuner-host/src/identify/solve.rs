@@ -43,7 +43,11 @@ pub fn solve_linear(mut a: Vec<Vec<f64>>, b: Vec<f64>) -> Option<Vec<f64>> {
     }
     for col in 0..n {
         let pivot = (col..n).max_by(|&i, &j| {
-            let at = |r: usize| a.get(r).and_then(|row| row.get(col)).map_or(0.0, |v| v.abs());
+            let at = |r: usize| {
+                a.get(r)
+                    .and_then(|row| row.get(col))
+                    .map_or(0.0, |v| v.abs())
+            };
             at(i).total_cmp(&at(j))
         })?;
         a.swap(col, pivot);
@@ -118,7 +122,10 @@ where
             residuals(&hi, &mut plus);
             residuals(&lo, &mut minus);
             jacobian.push(if width > 0.0 {
-                plus.iter().zip(&minus).map(|(a, b)| (a - b) / width).collect()
+                plus.iter()
+                    .zip(&minus)
+                    .map(|(a, b)| (a - b) / width)
+                    .collect()
             } else {
                 vec![0.0; r.len()]
             });
@@ -229,7 +236,11 @@ where
         let replacement = if reflected.1 < best.1 {
             let expanded = eval(towards(-2.0));
             used += 1;
-            Some(if expanded.1 < reflected.1 { expanded } else { reflected })
+            Some(if expanded.1 < reflected.1 {
+                expanded
+            } else {
+                reflected
+            })
         } else if reflected.1 < second_worst {
             Some(reflected)
         } else {
@@ -286,8 +297,12 @@ mod tests {
 
     #[test]
     fn linear_solve_refuses_a_singular_matrix() {
-        assert_eq!(solve_linear(vec![vec![1.0, 2.0], vec![2.0, 4.0]], vec![1.0, 2.0]), None);
-        let x = solve_linear(vec![vec![0.0, 1.0], vec![2.0, 0.0]], vec![3.0, 4.0]).expect("regular");
+        assert_eq!(
+            solve_linear(vec![vec![1.0, 2.0], vec![2.0, 4.0]], vec![1.0, 2.0]),
+            None
+        );
+        let x =
+            solve_linear(vec![vec![0.0, 1.0], vec![2.0, 0.0]], vec![3.0, 4.0]).expect("regular");
         assert_eq!(x, vec![2.0, 3.0]);
     }
 }

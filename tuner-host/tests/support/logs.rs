@@ -51,7 +51,9 @@ pub fn run_open_loop(plant: &mut impl Plant, commands: &[Twist<f32>]) -> Vec<Twi
 
 /// The CSV text of a log (an extra column, as the tuner's step files have).
 pub fn csv_text(commands: &[Twist<f32>], measured: &[Twist<f32>]) -> String {
-    let mut s = String::from("t,setpoint_linear,command_linear,measured_linear,command_angular,measured_angular\n");
+    let mut s = String::from(
+        "t,setpoint_linear,command_linear,measured_linear,command_angular,measured_angular\n",
+    );
     for (k, (u, y)) in commands.iter().zip(measured).enumerate() {
         let _ = writeln!(
             s,
@@ -68,4 +70,21 @@ pub fn csv_text(commands: &[Twist<f32>], measured: &[Twist<f32>]) -> String {
 
 pub fn write_csv(path: &Path, commands: &[Twist<f32>], measured: &[Twist<f32>]) {
     std::fs::write(path, csv_text(commands, measured)).unwrap();
+}
+
+/// A closed-loop log: `plant` under the Husky's firmware-grade controller with `gains`
+/// on `route`, rows as the tuner's `step_*.csv` (measurement, then the command it caused).
+pub fn closed_loop(
+    plant: &mut plant_model::AnyPlant,
+    gains: pid_nostd::Gains<f32>,
+    route: &plant_model::Route,
+) -> (Vec<Twist<f32>>, Vec<Twist<f32>>) {
+    let config = plant_model::controller_setup::default_controller(plant, gains, gains);
+    let mut pid = pid_nostd::DualPid::new(config).unwrap();
+    let (mut u, mut y) = (Vec::new(), Vec::new());
+    plant_model::run_episode_observed(&mut pid, plant, route, &mut |s: &plant_model::Sample| {
+        u.push(s.command);
+        y.push(s.measurement);
+    });
+    (u, y)
 }

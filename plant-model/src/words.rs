@@ -1,0 +1,269 @@
+//! A plant's parameters as a flat list of 32-bit words, the form an emitted gains file
+//! carries them in (`PLANT_PARAMS: &[u32]`): exact (an `f32` is its bits), readable
+//! without a parser or an allocator, so firmware rebuilds the very plant the gains were
+//! tuned on. [`AnyPlant::word_names`] says what each word is.
+
+use crate::noise::SensorNoise;
+use crate::{
+    AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, PlantError,
+    Sopdt, SopdtParams,
+};
+
+/// The most words a preset's parameters take (the Husky's).
+pub const MAX_WORDS: usize = 20;
+
+/// A plant's parameters as words, see [`AnyPlant::to_words`].
+pub type Words = heapless::Vec<u32, MAX_WORDS>;
+
+const FOPDT_NAMES: [&str; 6] = [
+    "linear.gain",
+    "linear.time_constant_s",
+    "linear.dead_time_s",
+    "angular.gain",
+    "angular.time_constant_s",
+    "angular.dead_time_s",
+];
+
+const SOPDT_NAMES: [&str; 8] = [
+    "linear.gain",
+    "linear.time_constant_s",
+    "linear.time_constant2_s",
+    "linear.dead_time_s",
+    "angular.gain",
+    "angular.time_constant_s",
+    "angular.time_constant2_s",
+    "angular.dead_time_s",
+];
+
+const MORSE_NAMES: [&str; 8] = [
+    "lag_time_constant_s",
+    "extra_delay_samples",
+    "max_linear_accel_m_s2",
+    "max_angular_accel_rad_s2",
+    "noise.linear_std",
+    "noise.angular_std",
+    "noise.seed (low 32 bits)",
+    "noise.seed (high 32 bits)",
+];
+
+const HUSKY_NAMES: [&str; 20] = [
+    "mass_kg",
+    "yaw_inertia_kg_m2",
+    "wheel_radius_m",
+    "track_m",
+    "wheelbase_m",
+    "battery_voltage_v",
+    "gear_ratio",
+    "torque_constant_nm_per_a",
+    "winding_resistance_ohm",
+    "rolling_resistance_coeff",
+    "drivetrain_friction_nm",
+    "lateral_friction_coeff",
+    "lateral_slip_angle_ref_rad",
+    "encoder_counts_per_m",
+    "extra_delay_samples",
+    "substeps",
+    "noise.linear_std",
+    "noise.angular_std",
+    "noise.seed (low 32 bits)",
+    "noise.seed (high 32 bits)",
+];
+
+/// Reads words in order; a missing word reads as an error naming the field.
+struct Reader<'a> {
+    words: core::slice::Iter<'a, u32>,
+    names: core::slice::Iter<'static, &'static str>,
+}
+
+impl Reader<'_> {
+    fn word(&mut self) -> Result<u32, PlantError> {
+        let name = self.names.next().copied().unwrap_or("PLANT_PARAMS");
+        self.words.next().copied().ok_or(PlantError::Invalid {
+            name,
+            reason: "missing from PLANT_PARAMS (too few words for the preset)",
+        })
+    }
+
+    fn f32(&mut self) -> Result<f32, PlantError> {
+        self.word().map(f32::from_bits)
+    }
+
+    fn small<T: TryFrom<u32>>(&mut self) -> Result<T, PlantError> {
+        let name = self.names.clone().next().copied().unwrap_or("PLANT_PARAMS");
+        T::try_from(self.word()?).map_err(|_| PlantError::Invalid {
+            name,
+            reason: "out of range for its integer type",
+        })
+    }
+
+    fn noise(&mut self) -> Result<SensorNoise, PlantError> {
+        let linear = self.f32()?;
+        let angular = self.f32()?;
+        let low = u64::from(self.word()?);
+        let high = u64::from(self.word()?);
+        Ok(SensorNoise::new(linear, angular, low | (high << 32)))
+    }
+
+    fn finish(mut self) -> Result<(), PlantError> {
+        match self.words.next() {
+            None => Ok(()),
+            Some(_) => Err(PlantError::Invalid {
+                name: "PLANT_PARAMS",
+                reason: "has more words than the preset's parameters",
+            }),
+        }
+    }
+}
+
+fn push_noise(out: &mut Words, noise: &SensorNoise) {
+    let _ = out.push(noise.linear_std.to_bits());
+    let _ = out.push(noise.angular_std.to_bits());
+    let _ = out.push(noise.seed as u32);
+    let _ = out.push((noise.seed >> 32) as u32);
+}
+
+impl AnyPlant {
+    /// What each of [`AnyPlant::to_words`]'s words is, for the preset `name` (empty for
+    /// another name).
+    pub fn word_names(name: &str) -> &'static [&'static str] {
+        match name {
+            "fopdt" => &FOPDT_NAMES,
+            "sopdt" => &SOPDT_NAMES,
+            "morse-like" => &MORSE_NAMES,
+            "husky" => &HUSKY_NAMES,
+            _ => &[],
+        }
+    }
+
+    /// This plant's parameters as words: each `f32` as its bits, each integer as itself, a
+    /// 64-bit seed as two words (low first), in the order of [`AnyPlant::word_names`].
+    /// A plant's noise comes along for `husky` and `morse-like` (their parameters hold it);
+    /// `fopdt` and `sopdt` parameters have none.
+    pub fn to_words(&self) -> Words {
+        let mut out = Words::new();
+        // Every preset's words fit in MAX_WORDS, so no push below can fail.
+        match self {
+            Self::Fopdt(p) => {
+                let p = p.params();
+                for c in [p.linear, p.angular] {
+                    for v in [c.gain, c.time_constant_s, c.dead_time_s] {
+                        let _ = out.push(v.to_bits());
+                    }
+                }
+            }
+            Self::Sopdt(p) => {
+                let p = p.params();
+                for c in [p.linear, p.angular] {
+                    for v in [c.gain, c.time_constant_s, c.time_constant2_s, c.dead_time_s] {
+                        let _ = out.push(v.to_bits());
+                    }
+                }
+            }
+            Self::MorseLike(p) => {
+                let p = p.params();
+                let _ = out.push(p.lag_time_constant_s.to_bits());
+                let _ = out.push(u32::from(p.extra_delay_samples));
+                let _ = out.push(p.max_linear_accel_m_s2.to_bits());
+                let _ = out.push(p.max_angular_accel_rad_s2.to_bits());
+                push_noise(&mut out, &p.noise);
+            }
+            Self::Husky(h) => {
+                let p = h.params();
+                for v in [
+                    p.mass_kg,
+                    p.yaw_inertia_kg_m2,
+                    p.wheel_radius_m,
+                    p.track_m,
+                    p.wheelbase_m,
+                    p.battery_voltage_v,
+                    p.gear_ratio,
+                    p.torque_constant_nm_per_a,
+                    p.winding_resistance_ohm,
+                    p.rolling_resistance_coeff,
+                    p.drivetrain_friction_nm,
+                    p.lateral_friction_coeff,
+                    p.lateral_slip_angle_ref_rad,
+                    p.encoder_counts_per_m,
+                ] {
+                    let _ = out.push(v.to_bits());
+                }
+                let _ = out.push(u32::from(p.extra_delay_samples));
+                let _ = out.push(u32::from(p.substeps));
+                push_noise(&mut out, &p.noise);
+            }
+        }
+        out
+    }
+
+    /// The preset `name` with the parameters `words` (as [`AnyPlant::to_words`] wrote
+    /// them), validated as its constructor validates.
+    ///
+    /// # Errors
+    /// An unknown preset (`name` is `"PLANT"`), too few or too many words, or a parameter
+    /// the preset refuses (named).
+    pub fn from_words(name: &str, words: &[u32]) -> Result<AnyPlant, PlantError> {
+        let mut r = Reader {
+            words: words.iter(),
+            names: Self::word_names(name).iter(),
+        };
+        let plant = match name {
+            "fopdt" => {
+                let mut channel = || -> Result<FopdtParams, PlantError> {
+                    Ok(FopdtParams {
+                        gain: r.f32()?,
+                        time_constant_s: r.f32()?,
+                        dead_time_s: r.f32()?,
+                    })
+                };
+                let (linear, angular) = (channel()?, channel()?);
+                AnyPlant::Fopdt(Fopdt::new(linear, angular)?)
+            }
+            "sopdt" => {
+                let mut channel = || -> Result<SopdtParams, PlantError> {
+                    Ok(SopdtParams {
+                        gain: r.f32()?,
+                        time_constant_s: r.f32()?,
+                        time_constant2_s: r.f32()?,
+                        dead_time_s: r.f32()?,
+                    })
+                };
+                let (linear, angular) = (channel()?, channel()?);
+                AnyPlant::Sopdt(Sopdt::new(linear, angular)?)
+            }
+            "morse-like" => AnyPlant::MorseLike(MorseLike::new(MorseLikeParams {
+                lag_time_constant_s: r.f32()?,
+                extra_delay_samples: r.small()?,
+                max_linear_accel_m_s2: r.f32()?,
+                max_angular_accel_rad_s2: r.f32()?,
+                noise: r.noise()?,
+            })?),
+            "husky" => AnyPlant::Husky(Husky::new(HuskyParams {
+                mass_kg: r.f32()?,
+                yaw_inertia_kg_m2: r.f32()?,
+                wheel_radius_m: r.f32()?,
+                track_m: r.f32()?,
+                wheelbase_m: r.f32()?,
+                battery_voltage_v: r.f32()?,
+                gear_ratio: r.f32()?,
+                torque_constant_nm_per_a: r.f32()?,
+                winding_resistance_ohm: r.f32()?,
+                rolling_resistance_coeff: r.f32()?,
+                drivetrain_friction_nm: r.f32()?,
+                lateral_friction_coeff: r.f32()?,
+                lateral_slip_angle_ref_rad: r.f32()?,
+                encoder_counts_per_m: r.f32()?,
+                extra_delay_samples: r.small()?,
+                substeps: r.small()?,
+                noise: r.noise()?,
+            })?),
+            _ => {
+                return Err(PlantError::Invalid {
+                    name: "PLANT",
+                    reason: "is not a plant-model preset",
+                })
+            }
+        };
+        r.finish()?;
+        Ok(plant)
+    }
+}
