@@ -1,7 +1,12 @@
 //! Bad logs (SPEC §7): each is refused with one line that names the problem — the missing
 //! column, the line of a non-finite value or of a time that does not increase, a log
 //! under 5 s, a channel whose command never changes.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 
 use std::fmt::Write as _;
 use tuner_host::identify::log::{Log, Topics};

@@ -1,7 +1,12 @@
 //! ROS 2 bags: the committed fixture written by an independent writer (`rosbags`, see
 //! fixtures/make_bag.py), and bags written here with every chunk compression, read and
 //! identified; topics missing or of the wrong type are named.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 
 mod support;
 

@@ -1,7 +1,12 @@
 //! The `husky` grey box recovers a Husky variant's motor constant, mass, friction and
 //! extra delay from the closed-loop log of the paper's training route (the tuner's own
 //! `step_train.csv` of that variant: 6 s, the firmware-grade controller in the loop).
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 
 mod support;
 

@@ -2,7 +2,12 @@
 //! FOPDT logs of 60 s, steps on both channels, measurement noise std 0.005: gain within
 //! 3 %, time constant within 5 %, dead time within half a sample, `fit_percent` >= 90 on
 //! the held-out part; the same for SOPDT, and the model reproduces through its TOML.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 
 mod support;
 

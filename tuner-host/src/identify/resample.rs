@@ -29,7 +29,7 @@ pub fn resample(raw: &RawLog, period_s: f64) -> Log {
     };
     let start = c0.t_s.max(m0.t_s);
     let span = m_end.t_s - start;
-    if !(span >= 0.0) {
+    if span.is_nan() || span < 0.0 {
         return Log::default();
     }
     let n = (span / period_s + ON_GRID_PERIODS).floor() as usize + 1;

@@ -54,7 +54,7 @@ pub fn solve_linear(mut a: Vec<Vec<f64>>, b: Vec<f64>) -> Option<Vec<f64>> {
         let (done, rest) = a.split_at_mut(col + 1);
         let pivot_row = done.last()?;
         let p = *pivot_row.get(col)?;
-        if !(p.abs() > 1e-300) {
+        if p.is_nan() || p.abs() <= 1e-300 {
             return None;
         }
         for row in rest {

@@ -1,6 +1,11 @@
 //! Logs with known truth: a plant driven open loop by steps on both channels, its
 //! measurement (noise included) written as the CSV log of SPEC §7.
-#![allow(dead_code)]
+#![allow(
+    dead_code,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing
+)]
 
 use pid_nostd::Twist;
 use plant_model::Plant;
