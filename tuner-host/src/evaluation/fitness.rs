@@ -1,0 +1,281 @@
+//! Evaluating a genome: build the firmware's controller from it, run the closed loop on the
+//! plant model, score the AE of each channel.
+
+use crate::genome::{Channel, Fitness, Genome};
+use pid_nostd::fixed::types::I16F16;
+use pid_nostd::{ConfigError, DualPid, DualPidConfig, PidConfig, Scalar, Twist};
+use plant_model::{AnyPlant, EpisodeReport, Observer, Route, Sample};
+
+/// Turns a batch of genomes into their fitness, in batch order. One genome scored is one
+/// *evaluation*, whatever the objective runs for it (several routes, several plant
+/// variants): the budget counts genomes, so every algorithm gets the same number of calls
+/// on the same objective.
+pub trait Objective {
+    /// Fitness of every genome of `batch`, in order.
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness>;
+}
+
+/// Any `FnMut(&[Genome]) -> Vec<Fitness>` is an objective (analytic test functions).
+impl<F: FnMut(&[Genome]) -> Vec<Fitness>> Objective for F {
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        self(batch)
+    }
+}
+
+/// The number type the controller runs on, in the tuner exactly as in the firmware.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScalarKind {
+    /// `f32` (Cortex-M4F and up).
+    F32,
+    /// Saturating `I16F16` fixed point (Cortex-M0, no FPU).
+    I16f16,
+}
+
+impl ScalarKind {
+    /// The name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScalarKind::F32 => "f32",
+            ScalarKind::I16f16 => "i16f16",
+        }
+    }
+}
+
+/// The score of an individual whose controller could not even be built or whose episode
+/// produced no finite AE: worse than any real episode, still comparable.
+pub const UNFIT: f32 = f32::MAX;
+
+/// `config` with every value converted to `T` (rounding, saturating for fixed point).
+pub fn convert_config<T: Scalar>(config: &PidConfig<f32>) -> PidConfig<T> {
+    config.map(T::from_f32)
+}
+
+fn dual<T: Scalar>(config: &DualPidConfig<f32>) -> Result<DualPid<T>, ConfigError> {
+    DualPid::new(DualPidConfig {
+        linear: convert_config(&config.linear),
+        angular: convert_config(&config.angular),
+    })
+}
+
+/// The full controller setup for `genome` on `plant`: the preset's controller options
+/// (`plant_model::controller_setup`) with the genome's gains.
+pub fn config_for(plant: &AnyPlant, genome: &Genome) -> DualPidConfig<f32> {
+    plant_model::controller_setup::default_controller(
+        plant,
+        genome.gains(Channel::Linear),
+        genome.gains(Channel::Angular),
+    )
+}
+
+/// Where an episode starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// Plant at rest (the default, and always for reported results).
+    Rest,
+    /// Plant as the previous episode left it, measuring this (the paper's MORSE artefact).
+    CarryOver(Twist<f32>),
+}
+
+/// One closed-loop episode of `config` (run on `scalar`) against `plant` on `route`.
+///
+/// # Errors
+/// The controller configuration is invalid for the scalar type.
+pub fn episode<O: Observer>(
+    scalar: ScalarKind,
+    config: &DualPidConfig<f32>,
+    plant: &mut AnyPlant,
+    route: &Route,
+    start: Start,
+    observer: &mut O,
+) -> Result<EpisodeReport, ConfigError> {
+    fn run<T: Scalar, O: Observer>(
+        mut pid: DualPid<T>,
+        plant: &mut AnyPlant,
+        route: &Route,
+        start: Start,
+        observer: &mut O,
+    ) -> EpisodeReport {
+        match start {
+            Start::Rest => plant_model::run_episode_observed(&mut pid, plant, route, observer),
+            Start::CarryOver(y0) => {
+                plant_model::run_episode_carry_over(&mut pid, plant, route, y0, observer)
+            }
+        }
+    }
+    Ok(match scalar {
+        ScalarKind::F32 => run(dual::<f32>(config)?, plant, route, start, observer),
+        ScalarKind::I16f16 => run(dual::<I16F16>(config)?, plant, route, start, observer),
+    })
+}
+
+/// The AE pair of a report, as `ChannelMetrics::reported_ae` gives it ([`UNFIT`] for a
+/// non-finite AE).
+pub fn fitness_of(report: &EpisodeReport) -> Fitness {
+    Fitness {
+        linear: report.linear.reported_ae(),
+        angular: report.angular.reported_ae(),
+    }
+}
+
+/// The closed loop a result is measured on: a plant preset (with its parameters) and the
+/// controller's number type. Every reported number (the AE lines, the step files, the
+/// figures) is measured here, from rest, so `tuner-host evaluate` and the firmware
+/// reproduce it bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedLoop {
+    plant: AnyPlant,
+    scalar: ScalarKind,
+}
+
+impl ClosedLoop {
+    /// `plant` (its parameters as given) under a controller running on `scalar`.
+    pub fn new(plant: AnyPlant, scalar: ScalarKind) -> Self {
+        Self { plant, scalar }
+    }
+
+    /// The plant preset (with its parameters).
+    pub fn plant(&self) -> &AnyPlant {
+        &self.plant
+    }
+
+    /// The number type of the controller.
+    pub fn scalar(&self) -> ScalarKind {
+        self.scalar
+    }
+
+    /// The full controller setup for `genome`: the preset's controller options with the
+    /// genome's gains. This is what the emitted file's `CONFIG` holds.
+    pub fn config_for(&self, genome: &Genome) -> DualPidConfig<f32> {
+        config_for(&self.plant, genome)
+    }
+
+    /// Fitness of `config` from rest on `route`.
+    pub fn fitness_from_rest(&self, config: &DualPidConfig<f32>, route: &Route) -> Fitness {
+        match self.step_report(config, route) {
+            Ok(report) => fitness_of(&report),
+            Err(_) => Fitness {
+                linear: UNFIT,
+                angular: UNFIT,
+            },
+        }
+    }
+
+    /// The episode report of `config` on `route` from rest.
+    ///
+    /// # Errors
+    /// The controller configuration is invalid for the scalar type.
+    pub fn step_report(
+        &self,
+        config: &DualPidConfig<f32>,
+        route: &Route,
+    ) -> Result<EpisodeReport, ConfigError> {
+        let mut plant = self.plant;
+        episode(self.scalar, config, &mut plant, route, Start::Rest, &mut ())
+    }
+
+    /// The step response of `config` on `route` from rest, one sample per 50 Hz period.
+    ///
+    /// # Errors
+    /// The controller configuration is invalid for the scalar type.
+    pub fn step_response(
+        &self,
+        config: &DualPidConfig<f32>,
+        route: &Route,
+    ) -> Result<(EpisodeReport, Vec<Sample>), ConfigError> {
+        let mut samples = Vec::with_capacity(route.len());
+        let mut plant = self.plant;
+        let report = episode(
+            self.scalar,
+            config,
+            &mut plant,
+            route,
+            Start::Rest,
+            &mut |s: &Sample| samples.push(*s),
+        )?;
+        Ok((report, samples))
+    }
+}
+
+/// The training objective of the paper: genomes scored on one plant preset and route, the
+/// same way every time (from rest, or with `--carry-over` where the previous individual
+/// left the robot).
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    closed_loop: ClosedLoop,
+    route: Route,
+    /// With carry-over: the plant as the last individual left it, and its measurement.
+    carry: Option<(AnyPlant, Twist<f32>)>,
+}
+
+impl Evaluator {
+    /// An evaluator on `plant` (its parameters as given) and `route`. With `carry_over`,
+    /// each individual starts where the previous one left the robot, so a batch is
+    /// evaluated in order on one thread.
+    pub fn new(plant: AnyPlant, route: Route, scalar: ScalarKind, carry_over: bool) -> Self {
+        let carry = carry_over.then(|| {
+            let mut rest = plant;
+            plant_model::Plant::reset(&mut rest);
+            (rest, Twist::new(0.0, 0.0))
+        });
+        Self {
+            closed_loop: ClosedLoop::new(plant, scalar),
+            route,
+            carry,
+        }
+    }
+
+    /// The plant and number type the genomes are scored on.
+    pub fn closed_loop(&self) -> &ClosedLoop {
+        &self.closed_loop
+    }
+
+    /// Fitness of every genome of `batch` on the training route, in batch order. From
+    /// rest, the evaluations are independent and run on the current rayon pool; the result
+    /// does not depend on the number of threads.
+    pub fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        let closed_loop = self.closed_loop;
+        if let Some((plant, measurement)) = &mut self.carry {
+            let mut out = Vec::with_capacity(batch.len());
+            for genome in batch {
+                let config = closed_loop.config_for(genome);
+                let start = Start::CarryOver(*measurement);
+                match episode(
+                    closed_loop.scalar,
+                    &config,
+                    plant,
+                    &self.route,
+                    start,
+                    &mut (),
+                ) {
+                    Ok(report) => {
+                        *measurement = report.final_measurement;
+                        if report.diverged {
+                            // A blown-up robot is not a state to start the next one from:
+                            // the experimenter would restart the simulation.
+                            plant_model::Plant::reset(plant);
+                            *measurement = Twist::new(0.0, 0.0);
+                        }
+                        out.push(fitness_of(&report));
+                    }
+                    Err(_) => out.push(Fitness {
+                        linear: UNFIT,
+                        angular: UNFIT,
+                    }),
+                }
+            }
+            return out;
+        }
+        let configs: Vec<DualPidConfig<f32>> = batch
+            .iter()
+            .map(|genome| closed_loop.config_for(genome))
+            .collect();
+        let (plant, scalar) = (closed_loop.plant(), closed_loop.scalar());
+        super::lanes::fitness_from_rest(scalar, plant, &configs, &self.route)
+    }
+}
+
+impl Objective for Evaluator {
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        Evaluator::evaluate(self, batch)
+    }
+}

@@ -1,0 +1,175 @@
+//! The generated gains file: a Rust source of `const` items that firmware includes with
+//! `include!` or `mod gains;`, and the strict reader `tuner-host evaluate` uses.
+//!
+//! The file only uses fully qualified paths (`::pid_nostd::...`, `::core::...`) and no
+//! `use` lines, so it compiles wherever it is included. Float literals are Rust's shortest
+//! round-trip form (`{:?}`), so parsing them gives back the exact `f32`s.
+//!
+//! A file tuned with `--scalar i16f16` holds `Gains<I16F16>` and `DualPidConfig<I16F16>`
+//! (for a Cortex-M0 without FPU), every value written as
+//! `::pid_nostd::fixed::types::I16F16::from_bits(<i32>)`: the bits of the value rounded to
+//! `I16F16` exactly as the tuner's controller rounded it, so firmware and tuner run the
+//! same constants. `SAMPLE_TIME_S` stays an `f32` in both forms: it is the period to run
+//! the loop at, the one the plant was simulated with (0.02 s), while `CONFIG` holds its
+//! `I16F16` rounding (`from_bits(1311)`, 0.020004272 s), which the controller's
+//! coefficients are computed from, in the tuner too.
+//!
+//! The reader accepts exactly what [`render`] writes: it picks the values out, renders them
+//! again and requires the result to equal the input byte for byte.
+
+mod file;
+mod parse;
+mod render;
+
+pub use file::{GainsFile, ParseError, Provenance};
+pub use parse::parse;
+pub use render::render;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluation::ScalarKind;
+    use crate::genome::Fitness;
+    use pid_nostd::fixed::types::I16F16;
+    use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig, Scalar};
+
+    fn sample() -> GainsFile {
+        let mut linear = PidConfig::new(Gains::new(0.123, 1.5e-5, 0.0), 0.02, -1.0, 1.0);
+        linear.derivative_filter_s = 0.04;
+        linear.output_rate_limit = Some(5.0);
+        let mut angular = PidConfig::new(Gains::new(0.3, 2.0, 1e-9), 0.02, -1.0, 1.0);
+        angular.anti_windup = AntiWindup::BackCalculation {
+            tracking_time_s: 0.25,
+        };
+        angular.derivative_on = DerivativeOn::Error;
+        GainsFile {
+            provenance: Provenance {
+                command: "tuner-host --experiment 3 --emit gains.rs".into(),
+                experiment: 3,
+                algorithm: "ep mutation=scaled elitist=false carry-over=false".into(),
+                seed: 42,
+                generations: 100,
+                population: 20,
+            },
+            plant: "husky".into(),
+            scalar: ScalarKind::F32,
+            ae_train: Fitness {
+                linear: 0.031_234_5,
+                angular: 1.0 / 3.0,
+            },
+            ae_test: Fitness {
+                linear: 0.1,
+                angular: 3.4e38,
+            },
+            config: DualPidConfig { linear, angular },
+            warnings: vec!["linear velocity oscillates".into()],
+            notes: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn round_trips_every_field_exactly() {
+        let file = sample();
+        let text = render(&file);
+        assert_eq!(parse(&text), Ok(file));
+    }
+
+    #[test]
+    fn header_has_the_two_ae_lines_in_shortest_form() {
+        let text = render(&sample());
+        assert!(text.contains("\n// AE train: linear=0.0312345 angular=0.33333334\n"));
+        assert!(text.contains("\n// AE test: linear=0.1 angular=3.4e38\n"));
+        assert!(!text.contains("\nuse "));
+    }
+
+    /// `file` with every configuration value replaced by the `f32` of its `I16F16`
+    /// rounding, except the sample times, which the file keeps as `SAMPLE_TIME_S`.
+    fn rounded_to_i16f16(mut file: GainsFile) -> GainsFile {
+        let q = |v: f32| <I16F16 as Scalar>::from_f32(v).to_num::<f32>();
+        for c in [&mut file.config.linear, &mut file.config.angular] {
+            let h = c.sample_time_s;
+            *c = PidConfig {
+                sample_time_s: h,
+                ..c.map(q)
+            };
+        }
+        file
+    }
+
+    #[test]
+    fn i16f16_file_holds_the_bits_the_controller_runs_and_round_trips() {
+        let file = GainsFile {
+            scalar: ScalarKind::I16f16,
+            ..sample()
+        };
+        let text = render(&file);
+        let q16 = "::pid_nostd::fixed::types::I16F16";
+        assert!(text.contains(&format!(
+            "\npub const CONFIG: ::pid_nostd::DualPidConfig<{q16}> = "
+        )));
+        // 0.123 · 2^16 = 8060.9 → 8061; 1.5e-5 · 2^16 = 0.98 → 1 (the smallest step).
+        assert!(text.contains(&format!(
+            "\npub const LINEAR: ::pid_nostd::Gains<{q16}> = ::pid_nostd::Gains::new(\
+             {q16}::from_bits(8061), {q16}::from_bits(1), {q16}::from_bits(0));\n"
+        )));
+        // The period to schedule at stays exact; the controller's own is its rounding.
+        assert!(text.contains("\npub const SAMPLE_TIME_S: f32 = 0.02;\n"));
+        assert!(text.contains(&format!("        sample_time_s: {q16}::from_bits(1311),\n")));
+        assert!(text.contains(&format!("tracking_time_s: {q16}::from_bits(16384) }},\n")));
+        assert!(text.contains(&format!(
+            "output_rate_limit: ::core::option::Option::Some({q16}::from_bits(327680)),\n"
+        )));
+        assert!(!text.contains("f32>") && !text.contains("\nuse "));
+
+        let parsed = parse(&text).expect("an emitted I16F16 file");
+        assert_eq!(parsed, rounded_to_i16f16(file));
+        assert_eq!(render(&parsed), text);
+    }
+
+    #[test]
+    fn i16f16_rejects_bits_no_f32_rounds_to() {
+        let file = GainsFile {
+            scalar: ScalarKind::I16f16,
+            ..sample()
+        };
+        // 2^24 + 1 (256.0000153) needs 25 significant bits: not an f32's rounding.
+        let text = render(&file).replace("from_bits(8061)", "from_bits(16777217)");
+        assert!(parse(&text).is_err());
+        let text = render(&file).replace("from_bits(8061)", "from_bits(0.5)");
+        assert!(parse(&text).expect_err("not an i32").0.contains("LINEAR"));
+        // An f32 literal in an I16F16 file.
+        let text = render(&file).replace("I16F16::from_bits(1311)", "0.02");
+        assert!(parse(&text).is_err());
+    }
+
+    #[test]
+    fn warning_and_note_lines_follow_the_ae_lines_and_round_trip() {
+        let file = GainsFile {
+            warnings: vec!["one".into(), "two".into()],
+            notes: vec!["a fact".into()],
+            ..sample()
+        };
+        let text = render(&file);
+        assert!(text.contains(
+            "\n// AE test: linear=0.1 angular=3.4e38\n// warning: one\n// warning: two\n// note: a fact\n"
+        ));
+        assert_eq!(parse(&text), Ok(file));
+        // A line removed leaves a file that says less; a mangled one is rejected.
+        assert!(parse(&text.replace("// warning: two\n", "")).is_ok_and(|f| f.warnings.len() == 1));
+        assert!(parse(&text.replace("// warning: two\n", "// warning:two\n")).is_err());
+    }
+
+    #[test]
+    fn rejects_a_hand_edit() {
+        let text = render(&sample()).replace("0.123, ", "0.1230, ");
+        let err = parse(&text).expect_err("edited file");
+        assert!(err.0.contains("line"), "{err}");
+        assert!(parse("fn main() {}").is_err());
+        let truncated: String = render(&sample())
+            .lines()
+            .take(12)
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(parse(&truncated).is_err());
+    }
+}
