@@ -80,6 +80,7 @@ fn on_plant<T: Scalar, const L: usize>(
         AnyPlant::Husky(p) => run::<T, _, L>(*p, group, route),
         AnyPlant::MorseLike(p) => run::<T, _, L>(*p, group, route),
         AnyPlant::Fopdt(p) => run::<T, _, L>(*p, group, route),
+        AnyPlant::Sopdt(p) => run::<T, _, L>(*p, group, route),
     }
 }
 
