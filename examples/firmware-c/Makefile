@@ -1,0 +1,47 @@
+# The C firmware against libpid_nostd_ffi.a: `make m4` (Cortex-M4F, for QEMU mps2-an386)
+# and `make host` (the same main.c with the host's cc). run.sh builds the libraries with
+# cargo first and passes their paths; by hand:
+#
+#   make m4 GAINS_DIR=dir/with/gains.h LIB_M4=../../target/thumbv7em-none-eabihf/c-firmware/libpid_nostd_ffi.a
+#
+# This is also the pattern for any Makefile project: the header's directory on the include
+# path, the archive on the link line, the hard-float ABI of the thumbv7em-none-eabihf
+# library, and --gc-sections (the archive holds all of core; only what is called stays).
+
+ROOT := ../..
+GAINS_DIR ?= build
+BUILD ?= build
+LIB_M4 ?= $(ROOT)/target/thumbv7em-none-eabihf/c-firmware/libpid_nostd_ffi.a
+LIB_HOST ?= $(ROOT)/target/debug/libpid_nostd_ffi.a
+INCLUDE := -I$(ROOT)/pid-nostd-ffi/include -I$(GAINS_DIR)
+
+# No -ffast-math and no contraction: the AE sum must round as Rust's f32 sum does.
+CFLAGS_COMMON := -std=c11 -Wall -Wextra -Werror -O2 -ffp-contract=off $(INCLUDE)
+
+M4_CC := arm-none-eabi-gcc
+M4_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+M4_CFLAGS := $(CFLAGS_COMMON) $(M4_ARCH) -ffunction-sections -fdata-sections
+M4_LDFLAGS := $(M4_ARCH) -T link.ld -nostartfiles --specs=nano.specs --specs=rdimon.specs \
+	-Wl,--gc-sections -Wl,--no-warn-execstack -Wl,-Map=$(BUILD)/m4/firmware.map
+
+HOST_CC ?= cc
+# What a Rust static library for the host needs from the system (as printed by
+# `cargo rustc ... -- --print native-static-libs`).
+HOST_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
+
+.PHONY: m4 host clean
+m4: $(BUILD)/m4/firmware.elf
+host: $(BUILD)/host/firmware
+
+$(BUILD)/m4/firmware.elf: main.c startup.c link.ld $(GAINS_DIR)/gains.h $(LIB_M4)
+	@mkdir -p $(dir $@)
+	$(M4_CC) $(M4_CFLAGS) -c main.c -o $(BUILD)/m4/main.o
+	$(M4_CC) $(M4_CFLAGS) -c startup.c -o $(BUILD)/m4/startup.o
+	$(M4_CC) $(M4_LDFLAGS) $(BUILD)/m4/main.o $(BUILD)/m4/startup.o $(LIB_M4) -lm -o $@
+
+$(BUILD)/host/firmware: main.c $(GAINS_DIR)/gains.h $(LIB_HOST)
+	@mkdir -p $(dir $@)
+	$(HOST_CC) $(CFLAGS_COMMON) main.c $(LIB_HOST) $(HOST_LIBS) -o $@
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,162 @@
+//! Feature `plant`: what the C firmware's closed-loop proof needs besides the controller —
+//! the `plant-model` presets, the paper's two routes and the Rust firmware's float
+//! formatter — so that a C program can run the episode `tuner-host evaluate` runs and
+//! print the same line, byte for byte.
+#![allow(unsafe_code)] // `#[no_mangle]`; every pointer goes through `crate::storage`.
+
+use crate::config::PidTwistF32;
+use crate::error::{self, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_FIELD_STORAGE};
+use crate::storage::{self, fits, Storage};
+use core::fmt::{self, Write};
+use plant_model::{AnyPlant, Plant, Route};
+
+#[path = "../../examples/firmware/src/shortest.rs"]
+mod shortest; // one formatter for both firmwares; its host check covers both
+
+/// 64-bit words of a [`PidPlant`]: the largest preset (728 bytes on x86-64) and the word
+/// that marks it initialised, with room to grow.
+pub const PID_PLANT_WORDS: usize = 96;
+
+/// Storage for a plant-model preset (caller-owned; zero is "not initialised"), aligned
+/// to 8 bytes (the noise generator's state is 64-bit).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct PidPlant {
+    opaque: [u64; PID_PLANT_WORDS],
+}
+
+// SAFETY: an array of `u64` and nothing else; the size and alignment are asserted below.
+unsafe impl Storage for PidPlant {
+    type Value = AnyPlant;
+    const MAGIC: u32 = 0x504c_4e54; // "PLNT"
+}
+const _: () = assert!(fits::<PidPlant, AnyPlant>(), "AnyPlant outgrew PID_PLANT_WORDS");
+
+/// The paper's training route: −0.3 for 3 s, then 0.3 for 3 s, on both channels.
+pub const PID_ROUTE_TRAIN: u32 = 0;
+/// The paper's test route: 0.1 for 3 s, then 0.7 for 3 s.
+pub const PID_ROUTE_TEST: u32 = 1;
+
+/// A measurement beyond this magnitude (or a non-finite one) means the loop diverged
+/// (`plant_model::DIVERGENCE_LIMIT`).
+pub const PID_DIVERGENCE_LIMIT: f32 = 1.0e6;
+/// The error scored for every sample from divergence on (`plant_model::DIVERGED_ERROR`).
+pub const PID_DIVERGED_ERROR: f32 = 1.0e6;
+const _: () = assert!(PID_DIVERGENCE_LIMIT == plant_model::DIVERGENCE_LIMIT);
+const _: () = assert!(PID_DIVERGED_ERROR == plant_model::DIVERGED_ERROR);
+
+fn route(route: u32) -> Option<Route> {
+    match route {
+        PID_ROUTE_TRAIN => Some(Route::train()),
+        PID_ROUTE_TEST => Some(Route::test()),
+        _ => None,
+    }
+}
+
+/// The preset `preset` (`"husky"`, `"morse-like"`, `"fopdt"`: the `PLANT` of a gains
+/// file) at rest into `plant`. Returns `PID_OK`, or `PID_ERROR_UNKNOWN_VALUE |
+/// PID_FIELD_PRESET`, or the code of a refused pointer.
+///
+/// # Safety
+/// `plant` is NULL or points to a `PidPlant` nothing else uses during the call; `preset`
+/// is NULL or a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn pid_plant_init(
+    plant: *mut PidPlant,
+    preset: *const core::ffi::c_char,
+) -> i32 {
+    // SAFETY: `preset` is NULL or NUL-terminated, unchanged during the call (the contract).
+    let name = unsafe { storage::read_c_str(preset) };
+    error::status((|| {
+        let name = name.map_err(|r| error::refused(r, PID_FIELD_PRESET))?;
+        let value = AnyPlant::preset(name).ok_or(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_PRESET)?;
+        // SAFETY: `plant` is NULL or a `PidPlant` nothing else uses (the contract).
+        unsafe { storage::init(plant, value) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
+    })())
+}
+
+/// Back to rest: velocities 0, delay lines empty. Does nothing when `plant` is refused.
+///
+/// # Safety
+/// `plant` is NULL, or points to a `PidPlant` that is zeroed or was passed to
+/// `pid_plant_init`, and that nothing else uses during the call.
+#[no_mangle]
+pub unsafe extern "C" fn pid_plant_reset(plant: *mut PidPlant) {
+    // SAFETY: the caller's contract is `get_mut`'s, for the duration of this call.
+    if let Ok(plant) = unsafe { storage::get_mut(plant) } {
+        plant.reset();
+    }
+}
+
+/// Holds `command` for one 50 Hz period and returns the measurement at its end. Returns
+/// zeros when `plant` is refused.
+///
+/// # Safety
+/// As for `pid_plant_reset`.
+#[no_mangle]
+pub unsafe extern "C" fn pid_plant_step(plant: *mut PidPlant, command: PidTwistF32) -> PidTwistF32 {
+    // SAFETY: the caller's contract is `get_mut`'s, for the duration of this call.
+    match unsafe { storage::get_mut(plant) } {
+        Ok(plant) => plant.step(command.into()).into(),
+        Err(_) => PidTwistF32::default(),
+    }
+}
+
+/// Samples of `route` (`PID_ROUTE_TRAIN` or `PID_ROUTE_TEST`): 300 (6 s at 50 Hz); 0 for
+/// another value.
+#[no_mangle]
+pub extern "C" fn pid_route_samples(route: u32) -> u32 {
+    self::route(route).map_or(0, |r| u32::try_from(r.len()).unwrap_or(u32::MAX))
+}
+
+/// The setpoint of `route` at sample `k` (the last one held past the end; zeros for an
+/// unknown route).
+#[no_mangle]
+pub extern "C" fn pid_route_setpoint(route: u32, k: u32) -> PidTwistF32 {
+    self::route(route).map_or(PidTwistF32::default(), |r| {
+        r.setpoint(usize::try_from(k).unwrap_or(usize::MAX)).into()
+    })
+}
+
+/// A fixed buffer that `fmt::Write` fills (an `f32` never needs more than 32 bytes).
+struct Text {
+    bytes: [u8; 32],
+    len: usize,
+}
+
+impl Write for Text {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let end = self.len + s.len();
+        let slot = self.bytes.get_mut(self.len..end).ok_or(fmt::Error)?;
+        slot.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// Writes `x` as Rust's `{:?}` writes it (the shortest decimal that reads back to the
+/// same `float`: `0.011970844`, `1e-5`, `3.4028235e38`, `NaN`, `inf`), which is how
+/// `tuner-host` prints every AE, into `buf` as `snprintf` would. Returns the length of
+/// the text; 32 bytes hold any `float`.
+///
+/// # Safety
+/// `buf` is NULL or valid for writes of `capacity` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn pid_format_f32(
+    x: f32,
+    buf: *mut core::ffi::c_char,
+    capacity: usize,
+) -> usize {
+    let mut text = Text {
+        bytes: [0; 32],
+        len: 0,
+    };
+    let _ = write!(text, "{}", shortest::ShortestF32(x));
+    let s = text
+        .bytes
+        .get(..text.len)
+        .and_then(|b| core::str::from_utf8(b).ok())
+        .unwrap_or("");
+    // SAFETY: the caller's contract is `write_c_text`'s; `c_char` and `u8` are the same size.
+    unsafe { storage::write_c_text(buf.cast::<u8>(), capacity, &[s]) }
+}
