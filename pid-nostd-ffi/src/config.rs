@@ -36,7 +36,7 @@ pub struct PidGainsF32 {
 }
 
 /// One loop's whole setup: `pid-nostd`'s `PidConfig<f32>` field for field. Fill it with
-/// [`pid_config_new`](crate::pid_config_new) and change what differs from the defaults.
+/// `pid_config_new` and change what differs from the defaults.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PidConfigF32 {

@@ -7,9 +7,10 @@ use crate::config::{DualPidConfigF32, PidTwistF32};
 use crate::error::{self, PID_CHANNEL_ANGULAR, PID_FIELD_CONFIG, PID_FIELD_STORAGE};
 use crate::storage::{self, Refused};
 use crate::PidF32;
+use core::mem::offset_of;
 use pid_nostd::Pid;
 
-/// Storage for the dual controller: two [`PidF32`], `linear` and `angular`, each usable
+/// Storage for the dual controller: two `PidF32`, `linear` and `angular`, each usable
 /// with the `pid_*` functions. Same rules as `PidF32` (caller-owned, zero is "not
 /// initialised", copyable).
 #[repr(C)]
@@ -21,21 +22,43 @@ pub struct DualPidF32 {
     pub angular: PidF32,
 }
 
-/// Both loops, or why the storage was refused.
-///
-/// # Safety
-/// `dual` is NULL or points to a `DualPidF32` that nothing else uses for `'a`.
-unsafe fn loops<'a>(dual: *mut DualPidF32) -> Result<(&'a mut Pid<f32>, &'a mut Pid<f32>), Refused> {
+/// Not initialised (all zero), as a C `static` starts; for Rust callers.
+impl Default for DualPidF32 {
+    fn default() -> Self {
+        Self {
+            linear: PidF32::default(),
+            angular: PidF32::default(),
+        }
+    }
+}
+
+/// The places of the two loops in `dual`, once it is known not to be NULL and to be
+/// aligned (so that the places are too).
+fn places(dual: *mut DualPidF32) -> Result<(*mut PidF32, *mut PidF32), Refused> {
     if dual.is_null() {
         return Err(Refused::Null);
     }
     if !dual.is_aligned() {
         return Err(Refused::Misaligned);
     }
-    // SAFETY: `dual` is a valid, aligned `DualPidF32` (checked, and the contract), so the
-    // places of its two fields are too; `&raw mut` makes no reference.
-    let (linear, angular) = unsafe { (&raw mut (*dual).linear, &raw mut (*dual).angular) };
-    // SAFETY: two disjoint fields of storage nothing else uses for `'a` (the contract).
+    let at = |offset: usize| dual.cast::<u8>().wrapping_add(offset).cast::<PidF32>();
+    Ok((
+        at(offset_of!(DualPidF32, linear)),
+        at(offset_of!(DualPidF32, angular)),
+    ))
+}
+
+/// Both loops, or why the storage was refused.
+///
+/// # Safety
+/// `dual` is NULL, or points to a `DualPidF32` (zeroed or initialised) that nothing else
+/// uses for `'a`.
+unsafe fn loops<'a>(
+    dual: *mut DualPidF32,
+) -> Result<(&'a mut Pid<f32>, &'a mut Pid<f32>), Refused> {
+    let (linear, angular) = places(dual)?;
+    // SAFETY: two disjoint fields of a valid `DualPidF32` that nothing else uses for `'a`
+    // (the contract).
     let linear = unsafe { storage::get_mut(linear) }?;
     // SAFETY: as above.
     let angular = unsafe { storage::get_mut(angular) }?;
@@ -63,18 +86,11 @@ pub unsafe extern "C" fn dual_pid_init(
             .to_rust()?;
         // One loop at a time, so an error says which channel.
         let linear = Pid::new(config.linear).map_err(error::config_error)?;
-        let angular = Pid::new(config.angular)
-            .map_err(|e| error::config_error(e) | PID_CHANNEL_ANGULAR)?;
+        let angular =
+            Pid::new(config.angular).map_err(|e| error::config_error(e) | PID_CHANNEL_ANGULAR)?;
         let storage_refused = |r| error::refused(r, PID_FIELD_STORAGE);
-        if dual.is_null() {
-            return Err(storage_refused(Refused::Null));
-        }
-        if !dual.is_aligned() {
-            return Err(storage_refused(Refused::Misaligned));
-        }
-        // SAFETY: valid and aligned (checked, and the contract): the fields' places are too.
-        let (l, a) = unsafe { (&raw mut (*dual).linear, &raw mut (*dual).angular) };
-        // SAFETY: disjoint fields of storage nothing else uses during the call.
+        let (l, a) = places(dual).map_err(storage_refused)?;
+        // SAFETY: disjoint fields of a `DualPidF32` nothing else uses during the call.
         unsafe { storage::init(l, linear) }.map_err(storage_refused)?;
         // SAFETY: as above.
         unsafe { storage::init(a, angular) }.map_err(storage_refused)

@@ -206,6 +206,7 @@ pub unsafe extern "C" fn pid_error_message(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::prelude::rust_2021::*;
 
     fn message(code: i32) -> String {
         let mut buf = [0u8; 64];
@@ -244,6 +245,7 @@ mod tests {
         assert_eq!(n, "storage is NULL".len());
         assert_eq!(&buf, b"stor\0");
         // SAFETY: NULL with capacity 0 only asks for the length.
-        assert_eq!(unsafe { pid_error_message(code, core::ptr::null_mut(), 0) }, n);
+        let length = unsafe { pid_error_message(code, core::ptr::null_mut(), 0) };
+        assert_eq!(length, n);
     }
 }

@@ -6,7 +6,7 @@ use crate::error::{self, PID_FIELD_CONFIG, PID_FIELD_OUT, PID_FIELD_STORAGE};
 use crate::storage::{self, fits, Storage};
 use pid_nostd::{Pid, PidConfig};
 
-/// Words of a [`PidF32`]: the controller (92 bytes today) and a word that marks it
+/// Words of a `PidF32`: the controller (92 bytes today) and a word that marks it
 /// initialised, with room to grow without changing the C ABI.
 pub const PID_F32_WORDS: usize = 26;
 
@@ -26,6 +26,15 @@ unsafe impl Storage for PidF32 {
     const MAGIC: u32 = 0x5049_4446; // "PIDF"
 }
 const _: () = assert!(fits::<PidF32, Pid<f32>>(), "Pid<f32> outgrew PID_F32_WORDS");
+
+/// Not initialised (all zero), as a C `static` starts; for Rust callers.
+impl Default for PidF32 {
+    fn default() -> Self {
+        Self {
+            opaque: [0; PID_F32_WORDS],
+        }
+    }
+}
 
 /// `pid-nostd`'s `PidConfig::new`: the given gains, sample time and output limits, every
 /// other field at its default (conditional anti-windup, integral limited to the output

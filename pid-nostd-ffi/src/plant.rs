@@ -13,7 +13,7 @@ use plant_model::{AnyPlant, Plant, Route};
 #[path = "../../examples/firmware/src/shortest.rs"]
 mod shortest; // one formatter for both firmwares; its host check covers both
 
-/// 64-bit words of a [`PidPlant`]: the largest preset (728 bytes on x86-64) and the word
+/// 64-bit words of a `PidPlant`: the largest preset (728 bytes on x86-64) and the word
 /// that marks it initialised, with room to grow.
 pub const PID_PLANT_WORDS: usize = 96;
 
@@ -30,7 +30,19 @@ unsafe impl Storage for PidPlant {
     type Value = AnyPlant;
     const MAGIC: u32 = 0x504c_4e54; // "PLNT"
 }
-const _: () = assert!(fits::<PidPlant, AnyPlant>(), "AnyPlant outgrew PID_PLANT_WORDS");
+const _: () = assert!(
+    fits::<PidPlant, AnyPlant>(),
+    "AnyPlant outgrew PID_PLANT_WORDS"
+);
+
+/// Not initialised (all zero), as a C `static` starts; for Rust callers.
+impl Default for PidPlant {
+    fn default() -> Self {
+        Self {
+            opaque: [0; PID_PLANT_WORDS],
+        }
+    }
+}
 
 /// The paper's training route: −0.3 for 3 s, then 0.3 for 3 s, on both channels.
 pub const PID_ROUTE_TRAIN: u32 = 0;

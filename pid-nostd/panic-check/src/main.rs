@@ -4,6 +4,9 @@
 //! handler calls a function that is defined nowhere: if the optimizer cannot prove every
 //! panic unreachable, the release build fails to link (`run.sh`).
 //!
+//! The C library `pid-nostd-ffi` (every `extern "C"` function, `plant` feature included)
+//! is checked the same way, in `ffi.rs`.
+//!
 //! Each library entry point is called through an `#[inline(never)]`, `#[no_mangle]`
 //! wrapper (`pid_update_f32`, `dual_update_f32`, `pid_update_i16f16`, ...), so `sizes.sh`
 //! can read the flash bytes of each path from the symbol table.
@@ -15,6 +18,8 @@ use core::hint::black_box;
 use core::panic::PanicInfo;
 use cortex_m_rt::entry;
 use pid_nostd::fixed::types::{I16F16, I32F32};
+mod ffi;
+
 use pid_nostd::{
     AntiWindup, ConfigError, DerivativeOn, DualPid, DualPidConfig, Gains, Pid, PidConfig, Scalar,
     Terms, Twist,
@@ -298,5 +303,6 @@ fn main() -> ! {
         exercise_f64(1);
         exercise_i16f16(2);
         exercise_i32f32(3);
+        ffi::exercise(4);
     }
 }
