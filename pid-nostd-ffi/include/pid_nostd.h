@@ -133,12 +133,12 @@
 // Set in a code of the dual controller when the angular loop's configuration is bad.
 #define PID_CHANNEL_ANGULAR 4096
 
-// Words of a [`PidF32`]: the controller (92 bytes today) and a word that marks it
+// Words of a `PidF32`: the controller (92 bytes today) and a word that marks it
 // initialised, with room to grow without changing the C ABI.
 #define PID_F32_WORDS 26
 
 #if defined(PID_NOSTD_PLANT)
-// 64-bit words of a [`PidPlant`]: the largest preset (728 bytes on x86-64) and the word
+// 64-bit words of a `PidPlant`: the largest preset (728 bytes on x86-64) and the word
 // that marks it initialised, with room to grow.
 #define PID_PLANT_WORDS 96
 #endif
@@ -172,7 +172,7 @@ typedef struct PidF32 {
   uint32_t opaque[PID_F32_WORDS];
 } PidF32;
 
-// Storage for the dual controller: two [`PidF32`], `linear` and `angular`, each usable
+// Storage for the dual controller: two `PidF32`, `linear` and `angular`, each usable
 // with the `pid_*` functions. Same rules as `PidF32` (caller-owned, zero is "not
 // initialised", copyable).
 typedef struct DualPidF32 {
@@ -193,7 +193,7 @@ typedef struct PidGainsF32 {
 } PidGainsF32;
 
 // One loop's whole setup: `pid-nostd`'s `PidConfig<f32>` field for field. Fill it with
-// [`pid_config_new`](crate::pid_config_new) and change what differs from the defaults.
+// `pid_config_new` and change what differs from the defaults.
 typedef struct PidConfigF32 {
   // The gains.
   struct PidGainsF32 gains;
