@@ -22,22 +22,34 @@ M4_CC := arm-none-eabi-gcc
 M4_ARCH := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 M4_CFLAGS := $(CFLAGS_COMMON) $(M4_ARCH) -ffunction-sections -fdata-sections
 M4_LDFLAGS := $(M4_ARCH) -T link.ld -nostartfiles --specs=nano.specs --specs=rdimon.specs \
-	-Wl,--gc-sections -Wl,--no-warn-execstack -Wl,-Map=$(BUILD)/m4/firmware.map
+	-Wl,--gc-sections -Wl,--no-warn-execstack
 
 HOST_CC ?= cc
 # What a Rust static library for the host needs from the system (as printed by
 # `cargo rustc ... -- --print native-static-libs`).
 HOST_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
 
-.PHONY: m4 host clean
+.PHONY: m4 host control_loop clean
 m4: $(BUILD)/m4/firmware.elf
 host: $(BUILD)/host/firmware
+# The production sketch, for the flash/RAM figures (figures.sh); needs LIB_M4 built
+# without the plant feature.
+control_loop: $(BUILD)/m4/control_loop.elf
 
 $(BUILD)/m4/firmware.elf: main.c startup.c link.ld $(GAINS_DIR)/gains.h $(LIB_M4)
 	@mkdir -p $(dir $@)
 	$(M4_CC) $(M4_CFLAGS) -c main.c -o $(BUILD)/m4/main.o
 	$(M4_CC) $(M4_CFLAGS) -c startup.c -o $(BUILD)/m4/startup.o
-	$(M4_CC) $(M4_LDFLAGS) $(BUILD)/m4/main.o $(BUILD)/m4/startup.o $(LIB_M4) -lm -o $@
+	$(M4_CC) $(M4_LDFLAGS) -Wl,-Map=$(BUILD)/m4/firmware.map $(BUILD)/m4/main.o \
+		$(BUILD)/m4/startup.o $(LIB_M4) -lm -o $@
+
+$(BUILD)/m4/control_loop.elf: control_loop.c hal.c startup.c link.ld $(GAINS_DIR)/gains.h $(LIB_M4)
+	@mkdir -p $(dir $@)
+	$(M4_CC) $(M4_CFLAGS) -c control_loop.c -o $(BUILD)/m4/control_loop.o
+	$(M4_CC) $(M4_CFLAGS) -c hal.c -o $(BUILD)/m4/hal.o
+	$(M4_CC) $(M4_CFLAGS) -c startup.c -o $(BUILD)/m4/startup.o
+	$(M4_CC) $(M4_LDFLAGS) -Wl,-Map=$(BUILD)/m4/control_loop.map $(BUILD)/m4/control_loop.o \
+		$(BUILD)/m4/hal.o $(BUILD)/m4/startup.o $(LIB_M4) -o $@
 
 $(BUILD)/host/firmware: main.c $(GAINS_DIR)/gains.h $(LIB_HOST)
 	@mkdir -p $(dir $@)

@@ -48,9 +48,12 @@ static void Fault_Handler(void) {
     semihosting_exit(1);
 }
 
+/* The periodic interrupt of control_loop.c; the proof (main.c) has none. */
+void SysTick_Handler(void) __attribute__((weak, alias("Fault_Handler")));
+
 /* Initial stack pointer, reset, then the 14 system exceptions (all faults end the run). */
 __attribute__((section(".vectors"), used)) static const void *const vectors[16] = {
     &_estack,       Reset_Handler,  Fault_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
     Fault_Handler,  0,              0,             0,             0,             Fault_Handler,
-    Fault_Handler,  0,              Fault_Handler, Fault_Handler,
+    Fault_Handler,  0,              Fault_Handler, SysTick_Handler,
 };

@@ -178,6 +178,7 @@ pub(crate) unsafe fn write_c_text(buf: *mut u8, capacity: usize, text: &[&str]) 
 }
 
 /// The NUL-terminated C string at `text`, when it is UTF-8.
+#[cfg(feature = "plant")]
 ///
 /// # Safety
 /// `text` is NULL or points to a NUL-terminated string that stays unchanged for `'a`.
