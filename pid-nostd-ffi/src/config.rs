@@ -154,37 +154,41 @@ impl PidTermsF32 {
     }
 }
 
-impl PidConfigF32 {
-    /// The `pid-nostd` configuration, or the status code of an enumeration field that
-    /// holds no known value (the other fields are `Pid::new`'s to check).
-    pub(crate) fn to_rust(self) -> Result<PidConfig<f32>, i32> {
-        let anti_windup = match self.anti_windup {
+/// The `pid-nostd` configuration, or the status code of an enumeration field that holds
+/// no known value (`PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ANTI_WINDUP`, ...); the other
+/// fields are `Pid::new`'s to check. `tracking_time_s` is dropped unless back-calculation
+/// uses it, and an `output_rate_limit` of 0 is `None`.
+impl TryFrom<PidConfigF32> for PidConfig<f32> {
+    type Error = i32;
+
+    fn try_from(c: PidConfigF32) -> Result<Self, i32> {
+        let anti_windup = match c.anti_windup {
             PID_ANTI_WINDUP_CONDITIONAL => AntiWindup::Conditional,
             PID_ANTI_WINDUP_BACK_CALCULATION => AntiWindup::BackCalculation {
-                tracking_time_s: self.tracking_time_s,
+                tracking_time_s: c.tracking_time_s,
             },
             PID_ANTI_WINDUP_NONE => AntiWindup::None,
             _ => return Err(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ANTI_WINDUP),
         };
-        let derivative_on = match self.derivative_on {
+        let derivative_on = match c.derivative_on {
             PID_DERIVATIVE_ON_MEASUREMENT => DerivativeOn::Measurement,
             PID_DERIVATIVE_ON_ERROR => DerivativeOn::Error,
             _ => return Err(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_DERIVATIVE_ON),
         };
         Ok(PidConfig {
-            gains: self.gains.into(),
-            sample_time_s: self.sample_time_s,
-            output_min: self.output_min,
-            output_max: self.output_max,
-            integral_min: self.integral_min,
-            integral_max: self.integral_max,
+            gains: c.gains.into(),
+            sample_time_s: c.sample_time_s,
+            output_min: c.output_min,
+            output_max: c.output_max,
+            integral_min: c.integral_min,
+            integral_max: c.integral_max,
             anti_windup,
             derivative_on,
-            derivative_filter_s: self.derivative_filter_s,
-            setpoint_weight: self.setpoint_weight,
-            feed_forward: self.feed_forward,
+            derivative_filter_s: c.derivative_filter_s,
+            setpoint_weight: c.setpoint_weight,
+            feed_forward: c.feed_forward,
             // 0 is "none" in C (a zeroed field); `pid-nostd` refuses `Some(0)` anyway.
-            output_rate_limit: (self.output_rate_limit != 0.0).then_some(self.output_rate_limit),
+            output_rate_limit: (c.output_rate_limit != 0.0).then_some(c.output_rate_limit),
         })
     }
 }
@@ -223,11 +227,11 @@ impl DualPidConfigF32 {
     /// Both configurations, or the first bad field's code (angular ones marked).
     pub(crate) fn to_rust(self) -> Result<DualPidConfig<f32>, i32> {
         Ok(DualPidConfig {
-            linear: self.linear.to_rust()?,
+            linear: self.linear.try_into()?,
             angular: self
                 .angular
-                .to_rust()
-                .map_err(|code| code | PID_CHANNEL_ANGULAR)?,
+                .try_into()
+                .map_err(|code: i32| code | PID_CHANNEL_ANGULAR)?,
         })
     }
 }

@@ -65,7 +65,7 @@ pub unsafe extern "C" fn pid_init(pid: *mut PidF32, config: *const PidConfigF32)
     let config = unsafe { storage::read_in(config) };
     error::status((|| {
         let config = config.map_err(|r| error::refused(r, PID_FIELD_CONFIG))?;
-        let controller = Pid::new(config.to_rust()?).map_err(error::config_error)?;
+        let controller = Pid::new(config.try_into()?).map_err(error::config_error)?;
         // SAFETY: `pid` is NULL or a `PidF32` nothing else uses (the contract).
         unsafe { storage::init(pid, controller) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
     })())

@@ -71,7 +71,8 @@ pub struct EvaluateArgs {
 pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let text = std::fs::read_to_string(&args.gains)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
-    let file = emit::parse(&text)
+    let file = emit::Form::of(&args.gains)
+        .parse(&text)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     let plant_name = match args.plant {
         Some(p) => p,

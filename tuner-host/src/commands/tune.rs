@@ -6,7 +6,7 @@ use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::failure::{print_stdout, Failure};
 use crate::outputs::atomic as output;
-use crate::outputs::{report, run_files};
+use crate::outputs::{emit, report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
 use crate::search::{Algorithm, Limits, SearchBox};
@@ -142,6 +142,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     // Validate every output path before spending any time.
     if let Some(path) = &args.emit {
         output::check_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+        // The C library runs DualPid<f32>: a header cannot hold fixed-point gains.
+        if emit::Form::of(path) == emit::Form::C && args.scalar != ScalarKind::F32 {
+            return Err(Failure::usage(format!(
+                "--emit {}: a C header holds an f32 configuration (pid-nostd-ffi); use --scalar f32, or a .rs file for {}",
+                path.display(),
+                args.scalar.name()
+            )));
+        }
         // The gains file names its plant by preset only (firmware cannot read TOML), so
         // its AE lines could not be reproduced by `evaluate` or the firmware.
         if let Some(config) = &args.plant_config {

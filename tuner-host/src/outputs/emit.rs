@@ -16,14 +16,60 @@
 //!
 //! The reader accepts exactly what [`render`] writes: it picks the values out, renders them
 //! again and requires the result to equal the input byte for byte.
+//!
+//! A path ending in `.h` gets the same file as a C header for `pid-nostd-ffi` instead
+//! ([`Form::C`], [`render_c`]): the same comment lines, then `static const` items.
 
+mod c_header;
 mod file;
 mod parse;
 mod render;
 
+pub use c_header::{parse_c, render_c};
 pub use file::{GainsFile, ParseError, Provenance};
 pub use parse::parse;
 pub use render::render;
+
+use std::path::Path;
+
+/// The two forms of a gains file, chosen by the file name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// Rust constants (`gains.rs`, any name but `*.h`), for `pid-nostd`.
+    Rust,
+    /// A C header (`*.h`), for `pid-nostd-ffi`; `f32` only.
+    C,
+}
+
+impl Form {
+    /// `C` for a path ending in `.h`, else `Rust`.
+    pub fn of(path: &Path) -> Form {
+        if path.extension().is_some_and(|e| e == "h") {
+            Form::C
+        } else {
+            Form::Rust
+        }
+    }
+
+    /// The file's text in this form.
+    pub fn render(self, file: &GainsFile) -> String {
+        match self {
+            Form::Rust => render(file),
+            Form::C => render_c(file),
+        }
+    }
+
+    /// Reads a file of this form, strictly.
+    ///
+    /// # Errors
+    /// As [`parse`] and [`parse_c`].
+    pub fn parse(self, text: &str) -> Result<GainsFile, ParseError> {
+        match self {
+            Form::Rust => parse(text),
+            Form::C => parse_c(text),
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -70,6 +116,30 @@ mod tests {
         let file = sample();
         let text = render(&file);
         assert_eq!(parse(&text), Ok(file));
+    }
+
+    #[test]
+    fn the_c_header_round_trips_every_option_and_refuses_the_rust_form() {
+        let file = sample();
+        let text = render_c(&file);
+        assert_eq!(parse_c(&text), Ok(file.clone()));
+        assert!(text.contains("        .anti_windup = PID_ANTI_WINDUP_BACK_CALCULATION,\n"));
+        assert!(text.contains("        .tracking_time_s = 0.25f,\n"));
+        assert!(text.contains("        .output_rate_limit = 5.0f,\n"));
+        assert!(text.contains("        .gains = {.kp = 0.3f, .ki = 2.0f, .kd = 1e-9f},\n"));
+        assert!(parse_c(&render(&file)).is_err());
+        assert!(parse(&text).is_err());
+        // Same comment lines as gains.rs.
+        let comments = |t: &str| t.lines().take_while(|l| l.starts_with("//")).count();
+        assert_eq!(
+            text.lines().take(comments(&text)).collect::<Vec<_>>(),
+            render(&file)
+                .lines()
+                .take(comments(&text))
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(Form::of(std::path::Path::new("fw/gains.h")), Form::C);
+        assert_eq!(Form::of(std::path::Path::new("gains.rs")), Form::Rust);
     }
 
     #[test]

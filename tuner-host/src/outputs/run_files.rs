@@ -187,10 +187,10 @@ pub fn write_outputs(
     Ok(())
 }
 
-/// Writes the gains file atomically.
+/// Writes the gains file atomically, in the form its name asks for ([`emit::Form::of`]).
 ///
 /// # Errors
 /// As [`atomic::write_atomic`].
 pub fn write_gains(path: &Path, file: &GainsFile) -> Result<(), OutputError> {
-    atomic::write_text(path, &emit::render(file))
+    atomic::write_text(path, &emit::Form::of(path).render(file))
 }

@@ -7,18 +7,18 @@ use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig};
 
-fn bad(msg: impl Into<String>) -> ParseError {
+pub(super) fn bad(msg: impl Into<String>) -> ParseError {
     ParseError(msg.into())
 }
 
 /// The value after `prefix` on the line that starts with it.
-fn after<'a>(text: &'a str, prefix: &str) -> Result<&'a str, ParseError> {
+pub(super) fn after<'a>(text: &'a str, prefix: &str) -> Result<&'a str, ParseError> {
     text.lines()
         .find_map(|l| l.strip_prefix(prefix))
         .ok_or_else(|| bad(format!("no line starting with `{prefix}`")))
 }
 
-fn number<T: std::str::FromStr>(s: &str, what: &str) -> Result<T, ParseError> {
+pub(super) fn number<T: std::str::FromStr>(s: &str, what: &str) -> Result<T, ParseError> {
     s.trim()
         .parse()
         .map_err(|_| bad(format!("{what}: `{}` is not a number", s.trim())))
@@ -162,11 +162,9 @@ fn pid_block(
     Ok(c)
 }
 
-/// Reads a file that [`render`] wrote.
-///
-/// # Errors
-/// A one-line reason when `text` is anything else (including a hand-edited gains file).
-pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
+/// What the comment header (`render::comment_header`) says: provenance, AE train, AE
+/// test. The byte comparison with the rendered file checks the rest.
+pub(super) fn comment_header(text: &str) -> Result<(Provenance, Fitness, Fitness), ParseError> {
     if !text.starts_with(HEADER) {
         return Err(bad(format!(
             "not a gains file emitted by tuner-host (it must start with `{HEADER}`)"
@@ -180,6 +178,33 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
         generations: number(after(text, "// generations: ")?, "generations")?,
         population: number(after(text, "// population: ")?, "population")?,
     };
+    let ae_train = fitness_line(after(text, "// AE train: ")?, "AE train")?;
+    let ae_test = fitness_line(after(text, "// AE test: ")?, "AE test")?;
+    Ok((provenance, ae_train, ae_test))
+}
+
+/// `Ok(file)` when `again`, the file rendered from what was read, is `text` byte for byte.
+pub(super) fn exactly(text: &str, again: &str, file: GainsFile) -> Result<GainsFile, ParseError> {
+    if again != text {
+        let line = again
+            .lines()
+            .zip(text.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or_else(|| again.lines().count().min(text.lines().count()))
+            + 1;
+        return Err(bad(format!(
+            "not exactly what tuner-host emits (first difference at line {line}); regenerate it"
+        )));
+    }
+    Ok(file)
+}
+
+/// Reads a file that [`render`] wrote.
+///
+/// # Errors
+/// A one-line reason when `text` is anything else (including a hand-edited gains file).
+pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
+    let (provenance, ae_train, ae_test) = comment_header(text)?;
     let plant = after(text, "pub const PLANT: &str = ")?
         .strip_prefix('"')
         .and_then(|r| r.strip_suffix("\";"))
@@ -217,24 +242,12 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
         provenance,
         plant,
         scalar: kind,
-        ae_train: fitness_line(after(text, "// AE train: ")?, "AE train")?,
-        ae_test: fitness_line(after(text, "// AE test: ")?, "AE test")?,
+        ae_train,
+        ae_test,
         config: DualPidConfig {
             linear: pid_block(text, kind, "linear", linear, sample_time_s)?,
             angular: pid_block(text, kind, "angular", angular, sample_time_s)?,
         },
     };
-    let again = render(&file);
-    if again != text {
-        let line = again
-            .lines()
-            .zip(text.lines())
-            .position(|(a, b)| a != b)
-            .unwrap_or_else(|| again.lines().count().min(text.lines().count()))
-            + 1;
-        return Err(bad(format!(
-            "not exactly what tuner-host emits (first difference at line {line}); regenerate it"
-        )));
-    }
-    Ok(file)
+    exactly(text, &render(&file), file)
 }

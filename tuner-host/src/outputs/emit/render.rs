@@ -93,12 +93,10 @@ fn write_pid(
     let _ = writeln!(out, "    }},");
 }
 
-/// The file's text. Deterministic: the same `GainsFile` gives the same bytes.
-pub fn render(file: &GainsFile) -> String {
+/// The comment lines every form of the file starts with (provenance, the AE lines) and
+/// the blank line after them: the same in `gains.rs` and `gains.h`.
+pub(super) fn comment_header(file: &GainsFile) -> String {
     let p = &file.provenance;
-    let c = &file.config;
-    let kind = file.scalar;
-    let ty = type_name(kind);
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -123,6 +121,15 @@ pub fn render(file: &GainsFile) -> String {
         file.ae_test.linear, file.ae_test.angular
     );
     out.push('\n');
+    out
+}
+
+/// The file's text. Deterministic: the same `GainsFile` gives the same bytes.
+pub fn render(file: &GainsFile) -> String {
+    let c = &file.config;
+    let kind = file.scalar;
+    let ty = type_name(kind);
+    let mut out = comment_header(file);
     let _ = match kind {
         ScalarKind::F32 => writeln!(out, "/// Sample time the gains were tuned for, in seconds."),
         ScalarKind::I16f16 => writeln!(
