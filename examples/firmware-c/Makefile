@@ -9,7 +9,7 @@
 # library, and --gc-sections (the archive holds all of core; only what is called stays).
 
 ROOT := ../..
-GAINS_DIR ?= build
+GAINS_DIR ?= gains
 BUILD ?= build
 LIB_M4 ?= $(ROOT)/target/thumbv7em-none-eabihf/c-firmware/libpid_nostd_ffi.a
 LIB_HOST ?= $(ROOT)/target/debug/libpid_nostd_ffi.a
@@ -29,12 +29,15 @@ HOST_CC ?= cc
 # `cargo rustc ... -- --print native-static-libs`).
 HOST_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc
 
-.PHONY: m4 host control_loop clean
+.PHONY: m4 host control_loop control_loop_m0 clean
 m4: $(BUILD)/m4/firmware.elf
 host: $(BUILD)/host/firmware
 # The production sketch, for the flash/RAM figures (figures.sh); needs LIB_M4 built
 # without the plant feature.
 control_loop: $(BUILD)/m4/control_loop.elf
+# The same sketch on a Cortex-M0 (soft float), link only: the thumbv6m-none-eabi library
+# resolves against newlib and libgcc (no start-up code for that core here).
+control_loop_m0: $(BUILD)/m0/control_loop.elf
 
 $(BUILD)/m4/firmware.elf: main.c startup.c link.ld $(GAINS_DIR)/gains.h $(LIB_M4)
 	@mkdir -p $(dir $@)
@@ -50,6 +53,17 @@ $(BUILD)/m4/control_loop.elf: control_loop.c hal.c startup.c link.ld $(GAINS_DIR
 	$(M4_CC) $(M4_CFLAGS) -c startup.c -o $(BUILD)/m4/startup.o
 	$(M4_CC) $(M4_LDFLAGS) -Wl,-Map=$(BUILD)/m4/control_loop.map $(BUILD)/m4/control_loop.o \
 		$(BUILD)/m4/hal.o $(BUILD)/m4/startup.o $(LIB_M4) -o $@
+
+LIB_M0 ?= $(ROOT)/target/thumbv6m-none-eabi/c-firmware/libpid_nostd_ffi.a
+M0_ARCH := -mcpu=cortex-m0 -mthumb -mfloat-abi=soft
+$(BUILD)/m0/control_loop.elf: control_loop.c hal.c link.ld $(GAINS_DIR)/gains.h $(LIB_M0)
+	@mkdir -p $(dir $@)
+	$(M4_CC) $(CFLAGS_COMMON) $(M0_ARCH) -ffunction-sections -fdata-sections \
+		-c control_loop.c -o $(BUILD)/m0/control_loop.o
+	$(M4_CC) $(CFLAGS_COMMON) $(M0_ARCH) -ffunction-sections -fdata-sections -c hal.c -o $(BUILD)/m0/hal.o
+	$(M4_CC) $(M0_ARCH) -T link.ld -nostartfiles -e main --specs=nano.specs --specs=nosys.specs \
+		-Wl,--gc-sections -Wl,--no-warn-execstack -Wl,-Map=$(BUILD)/m0/control_loop.map \
+		$(BUILD)/m0/control_loop.o $(BUILD)/m0/hal.o $(LIB_M0) -o $@
 
 $(BUILD)/host/firmware: main.c $(GAINS_DIR)/gains.h $(LIB_HOST)
 	@mkdir -p $(dir $@)

@@ -15,7 +15,9 @@
  */
 #define PID_NOSTD_PLANT /* the plant-model part of the header (feature "plant") */
 #include "pid_nostd.h"
-#include "gains.h" /* tuner-host --emit gains.h */
+/* tuner-host --emit gains.h, found on the include path (-I): none lies beside this file,
+   which a quoted include would search first. */
+#include "gains.h"
 
 #include <float.h>
 #include <math.h>

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# CI for examples/firmware-c (issue 18); `.ci/run` calls it. Runs from anywhere.
+#  1. tuner-host (release) and gains.h is what regen.sh makes now;
+#  2. the C library for both Cortex-M targets (thumbv7em-none-eabihf, thumbv6m-none-eabi),
+#     and the production sketch linked against each;
+#  3. the C firmware under QEMU (Cortex-M4F, mps2-an386) and on the host (cc): both print
+#     what `tuner-host evaluate --gains gains.h` prints, byte for byte;
+#  4. a bad gains.h: exit 1, one line naming the field;
+#  5. flash/RAM figures (figures.sh).
+# The header's freshness and the panic-never link of the library are checked elsewhere
+# (the workspace tests, pid-nostd/panic-check). Needs: rustup targets
+# thumbv7em-none-eabihf thumbv6m-none-eabi; Debian gcc-arm-none-eabi
+# libnewlib-arm-none-eabi qemu-system-arm. About 1-2 min warm (the library builds).
+set -euo pipefail
+fw=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$fw/../.." && pwd)
+target_dir=${CARGO_TARGET_DIR:-$root/target}
+export CARGO_TERM_COLOR=never
+step() { printf '\n--- firmware-c: %s\n' "$*"; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+tuner="$root/target/release/tuner-host"
+build="$tmp/build"
+
+step "tuner-host (release); gains.h is current (regen.sh into a temporary tree, then diff)"
+(cd "$root" && cargo build --release -p tuner-host)
+"$fw/regen.sh" "$tmp/regen"
+if ! diff -u "$fw/gains/gains.h" "$tmp/regen/examples/firmware-c/gains/gains.h"; then
+    echo "examples/firmware-c/gains/gains.h is stale: run examples/firmware-c/regen.sh" >&2
+    exit 1
+fi
+
+step "the C library (controller only) for both targets, and the sketch linked against each"
+for target in thumbv7em-none-eabihf thumbv6m-none-eabi; do
+    (cd "$root" && cargo rustc --quiet -p pid-nostd-ffi --crate-type staticlib \
+        --profile c-firmware --target "$target")
+    mkdir -p "$build/lib/$target"
+    cp "$target_dir/$target/c-firmware/libpid_nostd_ffi.a" "$build/lib/$target/"
+done
+make --no-print-directory -C "$fw" control_loop control_loop_m0 BUILD="$build" GAINS_DIR="$fw/gains" \
+    LIB_M4="$build/lib/thumbv7em-none-eabihf/libpid_nostd_ffi.a" \
+    LIB_M0="$build/lib/thumbv6m-none-eabi/libpid_nostd_ffi.a" >/dev/null
+
+evaluate() { # the first line of `tuner-host evaluate` for both routes
+    for route in train test; do
+        "$tuner" evaluate --gains "$1" --route "$route" >"$tmp/evaluate.txt"
+        head -n 1 "$tmp/evaluate.txt"
+    done
+}
+evaluate "$fw/gains/gains.h" >"$tmp/host-evaluate.txt"
+
+step "Cortex-M4F under QEMU mps2-an386 = tuner-host evaluate --gains gains.h"
+"$fw/run.sh" "$fw/gains/gains.h" >"$tmp/m4.txt"
+cat "$tmp/m4.txt"
+diff "$tmp/host-evaluate.txt" "$tmp/m4.txt"
+echo "= tuner-host evaluate --gains examples/firmware-c/gains/gains.h, byte for byte"
+
+step "host build (cc) = tuner-host evaluate --gains gains.h"
+"$fw/run.sh" --host "$fw/gains/gains.h" >"$tmp/host.txt"
+diff "$tmp/host-evaluate.txt" "$tmp/host.txt"
+echo "= tuner-host evaluate, byte for byte"
+
+step "a gains.h with a negative gain: exit 1, one line naming the field"
+sed 's/\.ki = [0-9.e-]*f/.ki = -1.0f/' "$fw/gains/gains.h" >"$tmp/bad.h"
+status=0
+"$fw/run.sh" "$tmp/bad.h" >/dev/null 2>"$tmp/bad.txt" || status=$?
+message=$(grep '^firmware-c: ' "$tmp/bad.txt" || true)
+echo "exit $status: $message"
+if [ "$status" -ne 1 ] || [ "$message" != "firmware-c: invalid GAINS_CONFIG: ki must not be negative" ]; then
+    echo "firmware-c: a bad gains.h was not refused as expected" >&2
+    exit 1
+fi
+
+step "figures"
+cp -r "$fw/build/m4/firmware.elf" "$build/m4/"
+"$fw/figures.sh" "$build"
