@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Panic-never check for pid-nostd (SPEC §3): builds the no_std binary in src/main.rs in
+# Panic-never check for pid-nostd and its C library pid-nostd-ffi (SPEC §3, issue 18):
+# builds the no_std binary in src/main.rs in
 # release for Cortex-M4F and Cortex-M0. Its panic handler calls `pid_nostd_panic_is_reachable`,
 # which is defined nowhere, so the link fails if the optimizer cannot prove every panic
 # in every public update and configuration path unreachable.
