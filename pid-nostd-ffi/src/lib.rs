@@ -35,8 +35,9 @@
 //!   against a handler that does not exist). It is a symbol of its own (`rust_begin_unwind`):
 //!   link one Rust static library per program.
 //!
-//! The `unsafe` of the workspace lives here only: [`storage`] holds every pointer access,
-//! and the ABI modules allow `unsafe_code` for their `#[no_mangle]` functions.
+//! The `unsafe` of the workspace lives here only: the private `storage` module holds every
+//! pointer access, and the ABI modules allow `unsafe_code` for their `#[no_mangle]`
+//! functions.
 #![no_std]
 #![deny(missing_docs)]
 #![cfg_attr(docsrs, feature(doc_cfg))]

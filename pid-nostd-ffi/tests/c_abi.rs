@@ -1,6 +1,9 @@
 //! The C ABI as a C caller meets it: the same outputs as `pid-nostd` for the same inputs,
 //! status codes that name the bad field, and storage that is refused (never undefined
 //! behaviour) when it is NULL, misaligned or never initialised.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+// One block for a run of refused calls reads better than one per call.
+#![allow(clippy::multiple_unsafe_ops_per_block)]
 #![allow(unsafe_code)] // calling the `extern "C"` functions is the point
 
 use pid_nostd::{AntiWindup, DualPid, DualPidConfig, Gains, Pid, PidConfig, Twist};

@@ -1,6 +1,7 @@
 //! The committed C header is what cbindgen makes of the crate now: CI fails on a stale one.
 //!
 //! `PID_NOSTD_FFI_BLESS=1 cargo test -p pid-nostd-ffi --test header` rewrites it.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::path::Path;
 

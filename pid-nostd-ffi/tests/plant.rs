@@ -1,5 +1,6 @@
 //! Feature `plant`: the presets, routes and formatter the C firmware's proof uses are
 //! plant-model's own, seen through the C ABI.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 #![cfg(feature = "plant")]
 #![allow(unsafe_code)] // calling the `extern "C"` functions is the point
 
@@ -66,6 +67,7 @@ fn routes_are_the_papers() {
 }
 
 #[test]
+#[allow(clippy::excessive_precision)] // 5.97265625: an exact tie between two shortest forms
 fn floats_are_written_as_rust_debug_writes_them() {
     for x in [
         0.011970844f32,
