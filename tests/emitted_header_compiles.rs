@@ -96,6 +96,8 @@ fn emitted_header_compiles_and_holds_the_exact_floats() {
             angular: 0.05,
         },
         config,
+        warnings: vec!["a warning line, as the verdict writes it".into()],
+        notes: Vec::new(),
     });
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("gains.h"), text).unwrap();

@@ -51,6 +51,10 @@
 // A coefficient computed from the named field does not fit the number type.
 #define PID_ERROR_OVERFLOW 1280
 
+// A coefficient computed from the named field is positive but rounds to zero in the number
+// type, so its feature would do nothing (fixed point only; `float` never reports it).
+#define PID_ERROR_VANISHES 2560
+
 // The named field holds no value of its enumeration (`anti_windup`, `derivative_on`), or
 // no preset has the given name (`PID_FIELD_PRESET`).
 #define PID_ERROR_UNKNOWN_VALUE 1536

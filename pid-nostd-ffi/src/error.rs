@@ -30,6 +30,9 @@ pub const PID_ERROR_NEGATIVE: i32 = 0x0300;
 pub const PID_ERROR_INVERTED_LIMITS: i32 = 0x0400;
 /// A coefficient computed from the named field does not fit the number type.
 pub const PID_ERROR_OVERFLOW: i32 = 0x0500;
+/// A coefficient computed from the named field is positive but rounds to zero in the number
+/// type, so its feature would do nothing (fixed point only; `float` never reports it).
+pub const PID_ERROR_VANISHES: i32 = 0x0A00;
 /// The named field holds no value of its enumeration (`anti_windup`, `derivative_on`), or
 /// no preset has the given name (`PID_FIELD_PRESET`).
 pub const PID_ERROR_UNKNOWN_VALUE: i32 = 0x0600;
@@ -117,8 +120,10 @@ fn field_of(name: &str) -> i32 {
     match name {
         "output_min > output_max" => PID_FIELD_OUTPUT_MIN,
         "integral_min > integral_max" => PID_FIELD_INTEGRAL_MIN,
-        // The derivative coefficient of fixed point; f32 never reports it.
+        // Coefficients of fixed point; f32 never reports them.
         "kd / (derivative_filter_s + sample_time_s)" => PID_FIELD_KD,
+        "sample_time_s / tracking_time_s" => PID_FIELD_TRACKING_TIME_S,
+        "output_rate_limit * sample_time_s" => PID_FIELD_OUTPUT_RATE_LIMIT,
         _ => FIELDS
             .iter()
             .find(|(_, n)| *n == name)
@@ -134,6 +139,7 @@ pub(crate) fn config_error(error: ConfigError) -> i32 {
         ConfigError::Negative(n) => (PID_ERROR_NEGATIVE, n),
         ConfigError::InvertedLimits(n) => (PID_ERROR_INVERTED_LIMITS, n),
         ConfigError::Overflow(n) => (PID_ERROR_OVERFLOW, n),
+        ConfigError::Vanishes(n) => (PID_ERROR_VANISHES, n),
     };
     kind | field_of(name)
 }
@@ -180,6 +186,7 @@ fn message_parts(code: i32) -> [&'static str; 4] {
         PID_ERROR_NULL => ("", " is NULL"),
         PID_ERROR_MISALIGNED => ("", " is not aligned for its type"),
         PID_ERROR_NOT_INITIALIZED => ("", " was not initialised"),
+        PID_ERROR_VANISHES => ("", " rounds to zero in the number type"),
         _ => ("unknown error code for ", ""),
     };
     [before, channel, field, after]

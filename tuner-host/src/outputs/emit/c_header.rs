@@ -16,7 +16,7 @@
 //! `f32` only: the C library runs `DualPid<f32>`.
 
 use super::file::{GainsFile, ParseError};
-use super::parse::{after, bad, comment_header, exactly, number};
+use super::parse::{after, bad, comment_header, exactly, header_lines, number};
 use super::render;
 use crate::evaluation::ScalarKind;
 use pid_nostd::{DualPidConfig, PidConfig};
@@ -237,6 +237,8 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
             linear: loop_block(text, "linear")?,
             angular: loop_block(text, "angular")?,
         },
+        warnings: header_lines(text, "// warning: "),
+        notes: header_lines(text, "// note: "),
     };
     exactly(text, &render_c(&file), file)
 }

@@ -162,8 +162,19 @@ fn pid_block(
     Ok(c)
 }
 
+/// The values of the header's comment lines that start with `prefix`, in order (the header
+/// ends at the first line that is not a `//` comment).
+pub(super) fn header_lines(text: &str, prefix: &str) -> Vec<String> {
+    text.lines()
+        .take_while(|l| l.starts_with("//"))
+        .filter_map(|l| l.strip_prefix(prefix))
+        .map(str::to_string)
+        .collect()
+}
+
 /// What the comment header (`render::comment_header`) says: provenance, AE train, AE
-/// test. The byte comparison with the rendered file checks the rest.
+/// test (the warning and note lines are [`header_lines`]). The byte comparison with the
+/// rendered file checks the rest.
 pub(super) fn comment_header(text: &str) -> Result<(Provenance, Fitness, Fitness), ParseError> {
     if !text.starts_with(HEADER) {
         return Err(bad(format!(
@@ -248,6 +259,8 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
             linear: pid_block(text, kind, "linear", linear, sample_time_s)?,
             angular: pid_block(text, kind, "angular", angular, sample_time_s)?,
         },
+        warnings: header_lines(text, "// warning: "),
+        notes: header_lines(text, "// note: "),
     };
     exactly(text, &render(&file), file)
 }
