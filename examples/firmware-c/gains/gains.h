@@ -8,6 +8,7 @@
 // population: 20
 // AE train: linear=0.011970844 angular=0.013756757
 // AE test: linear=0.06349164 angular=0.014378424
+// note: the test route's step 2 asks for 0.7 m/s with 0.7 rad/s: the husky plant cannot reach it with the command held at its limit (linear error stays 0.098 m/s); a fact about the route, not the gains
 
 #ifndef EVOPID_GAINS_H
 #define EVOPID_GAINS_H
