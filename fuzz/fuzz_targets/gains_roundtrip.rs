@@ -1,0 +1,159 @@
+//! Writer then reader of the gains file, for any values the tuner can put in one: the
+//! reader must accept every file the writer wrote and give back its values (exactly for
+//! `f32`; rounded to `I16F16` as the file holds them for `--scalar i16f16`).
+#![no_main]
+
+use arbitrary::{Arbitrary, Unstructured};
+use libfuzzer_sys::fuzz_target;
+use pid_nostd::fixed::types::I16F16;
+use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig, Scalar};
+use tuner_host::emit::{parse, render, GainsFile, Provenance};
+use tuner_host::fitness::ScalarKind;
+use tuner_host::genome::Fitness;
+
+fn config(u: &mut Unstructured<'_>) -> arbitrary::Result<PidConfig<f32>> {
+    let mut c = PidConfig::new(
+        Gains::new(u.arbitrary()?, u.arbitrary()?, u.arbitrary()?),
+        u.arbitrary()?,
+        u.arbitrary()?,
+        u.arbitrary()?,
+    );
+    c.integral_min = u.arbitrary()?;
+    c.integral_max = u.arbitrary()?;
+    c.anti_windup = match u.int_in_range(0_u8..=2)? {
+        0 => AntiWindup::None,
+        1 => AntiWindup::Conditional,
+        _ => AntiWindup::BackCalculation {
+            tracking_time_s: u.arbitrary()?,
+        },
+    };
+    if u.arbitrary()? {
+        c.derivative_on = DerivativeOn::Error;
+    }
+    c.derivative_filter_s = u.arbitrary()?;
+    c.setpoint_weight = u.arbitrary()?;
+    c.feed_forward = u.arbitrary()?;
+    c.output_rate_limit = u.arbitrary()?;
+    Ok(c)
+}
+
+/// A file as the tuner writes it: the plant is a preset name and the algorithm a
+/// one-line description (both come from the tuner's own code); the command line and
+/// every number are anything.
+fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
+    let algorithm: String = u.arbitrary()?;
+    Ok(GainsFile {
+        provenance: Provenance {
+            command: u.arbitrary()?,
+            experiment: u.arbitrary()?,
+            algorithm: algorithm.replace(['\n', '\r'], " "),
+            seed: u.arbitrary()?,
+            generations: u.arbitrary()?,
+            population: u.arbitrary()?,
+        },
+        plant: u.choose(&["husky", "morse-like", "fopdt"])?.to_string(),
+        scalar: if u.arbitrary()? {
+            ScalarKind::I16f16
+        } else {
+            ScalarKind::F32
+        },
+        ae_train: Fitness {
+            linear: u.arbitrary()?,
+            angular: u.arbitrary()?,
+        },
+        ae_test: Fitness {
+            linear: u.arbitrary()?,
+            angular: u.arbitrary()?,
+        },
+        config: DualPidConfig {
+            linear: config(u)?,
+            angular: config(u)?,
+        },
+    })
+}
+
+/// Equal as the file says them: same bits, or both NaN.
+fn same(a: f32, b: f32) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()) || a == b
+}
+
+fn same_config(a: &PidConfig<f32>, b: &PidConfig<f32>) -> bool {
+    let mut ok = true;
+    let mut eq = |x: f32, y: f32| ok &= same(x, y);
+    eq(a.gains.kp, b.gains.kp);
+    eq(a.gains.ki, b.gains.ki);
+    eq(a.gains.kd, b.gains.kd);
+    eq(a.sample_time_s, b.sample_time_s);
+    eq(a.output_min, b.output_min);
+    eq(a.output_max, b.output_max);
+    eq(a.integral_min, b.integral_min);
+    eq(a.integral_max, b.integral_max);
+    eq(a.derivative_filter_s, b.derivative_filter_s);
+    eq(a.setpoint_weight, b.setpoint_weight);
+    eq(a.feed_forward, b.feed_forward);
+    match (a.anti_windup, b.anti_windup) {
+        (
+            AntiWindup::BackCalculation { tracking_time_s: x },
+            AntiWindup::BackCalculation { tracking_time_s: y },
+        ) => eq(x, y),
+        (x, y) => ok &= x == y,
+    }
+    match (a.output_rate_limit, b.output_rate_limit) {
+        (Some(x), Some(y)) => eq(x, y),
+        (x, y) => ok &= x.is_none() && y.is_none(),
+    }
+    ok && a.derivative_on == b.derivative_on
+}
+
+/// What the file holds for `c`: the values themselves for `f32`; for `I16F16` their
+/// rounding, except a sample time that rounds like `SAMPLE_TIME_S`, which is read back
+/// as `SAMPLE_TIME_S`.
+fn as_written(kind: ScalarKind, c: &PidConfig<f32>, sample_time_s: f32) -> PidConfig<f32> {
+    match kind {
+        ScalarKind::F32 => *c,
+        ScalarKind::I16f16 => {
+            let q = |v: f32| <I16F16 as Scalar>::from_f32(v).to_num::<f32>();
+            let mut w = c.map(q);
+            if <I16F16 as Scalar>::from_f32(c.sample_time_s)
+                == <I16F16 as Scalar>::from_f32(sample_time_s)
+            {
+                w.sample_time_s = sample_time_s;
+            }
+            w
+        }
+    }
+}
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(file) = gains_file(&mut Unstructured::new(data)) else {
+        return;
+    };
+    let text = render(&file);
+    let back = match parse(&text) {
+        Ok(back) => back,
+        Err(e) => panic!("the reader refuses what the writer wrote: {e}\n{text}"),
+    };
+    assert_eq!(render(&back), text, "the file read back renders differently");
+    let command = file.provenance.command.replace(['\n', '\r'], " ");
+    assert_eq!(back.provenance.command, command);
+    assert_eq!(back.provenance.algorithm, file.provenance.algorithm);
+    assert_eq!(back.plant, file.plant);
+    assert_eq!(back.scalar, file.scalar);
+    assert!(same(back.ae_train.linear, file.ae_train.linear));
+    assert!(same(back.ae_test.angular, file.ae_test.angular));
+    let h = file.config.linear.sample_time_s;
+    let linear = as_written(file.scalar, &file.config.linear, h);
+    let angular = as_written(file.scalar, &file.config.angular, h);
+    assert!(
+        same_config(&back.config.linear, &linear),
+        "linear: {:?} read back as {:?}",
+        linear,
+        back.config.linear
+    );
+    assert!(
+        same_config(&back.config.angular, &angular),
+        "angular: {:?} read back as {:?}",
+        angular,
+        back.config.angular
+    );
+});
