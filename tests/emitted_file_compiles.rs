@@ -5,9 +5,9 @@
 use pid_nostd::{AntiWindup, DualPidConfig, Gains, PidConfig};
 use std::path::Path;
 use std::process::Command;
-use tuner_host::emit::{render, GainsFile, Provenance};
-use tuner_host::fitness::ScalarKind;
+use tuner_host::evaluation::ScalarKind;
 use tuner_host::genome::Fitness;
+use tuner_host::outputs::emit::{render, GainsFile, Provenance};
 
 fn sample_file(scalar: ScalarKind) -> String {
     let mut linear = PidConfig::new(Gains::new(0.52, 3.1e-3, 1.25e-7), 0.02, -1.0, 1.0);
@@ -37,6 +37,9 @@ fn sample_file(scalar: ScalarKind) -> String {
             angular: 0.05,
         },
         config: DualPidConfig { linear, angular },
+        // The verdict's header lines are comments: they must not break the build.
+        warnings: vec!["linear velocity oscillates: up to ±0.2 m/s `tuner-host`".into()],
+        notes: vec!["the test route's step 2 is out of reach".into()],
     })
 }
 
