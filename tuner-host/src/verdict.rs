@@ -88,7 +88,7 @@ fn actuator_saturated(plant: &AnyPlant, window: &[Sample]) -> bool {
                     left.abs().max(right.abs()) >= 1.0 - 1e-3
                 })
         }
-        AnyPlant::MorseLike(_) | AnyPlant::Fopdt(_) => false,
+        AnyPlant::MorseLike(_) | AnyPlant::Fopdt(_) | AnyPlant::Sopdt(_) => false,
     }
 }
 

@@ -6,7 +6,7 @@ use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::failure::{print_stdout, Failure};
 use crate::outputs::atomic as output;
-use crate::outputs::{report, run_files};
+use crate::outputs::{emit, report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
 use crate::search::{Algorithm, Limits, SearchBox};
@@ -71,7 +71,9 @@ pub struct TuneArgs {
     /// Worker threads for evaluations (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
-    /// Output directory (default: `runs/exp<N>-<plant>-seed<seed>`, or `runs/<algorithm>-<plant>-seed<seed>` for another algorithm than `ep`).
+    /// Output directory (default: `runs/exp<N>-<plant>-seed<seed>`, or
+    /// `runs/<algorithm>-<plant>-seed<seed>` for another algorithm than `ep`; with
+    /// `--plant-config FILE.toml`, `-<FILE>` follows the plant).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Write the winning gains as a Rust constants file.
@@ -118,7 +120,7 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
     if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} generation {pos}/{len} best AE {msg} [{elapsed_precise}]",
+        "{bar:40} generation {pos}/{len} emitted now: AE train {msg} [{elapsed_precise}]",
     ) {
         bar.set_style(style);
     }
@@ -160,6 +162,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     // Validate every output path before spending any time.
     if let Some(path) = &args.emit {
         output::check_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+        // The C library runs DualPid<f32>: a header cannot hold fixed-point gains.
+        if emit::Form::of(path) == emit::Form::C && args.scalar != ScalarKind::F32 {
+            return Err(Failure::usage(format!(
+                "--emit {}: a C header holds an f32 configuration (pid-nostd-ffi); use --scalar f32, or a .rs file for {}",
+                path.display(),
+                args.scalar.name()
+            )));
+        }
         // The gains file names its plant by preset only (firmware cannot read TOML), so
         // its AE lines could not be reproduced by `evaluate` or the firmware.
         if let Some(config) = &args.plant_config {
@@ -176,7 +186,18 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         } else {
             algorithm.name().to_string()
         };
-        PathBuf::from("runs").join(format!("{name}-{}-seed{}", args.plant.name(), args.seed))
+        // A run on other parameters must not overwrite the nominal run's folder.
+        let config = args.plant_config.as_deref().map_or_else(String::new, |c| {
+            let stem = c
+                .file_stem()
+                .map_or_else(|| "config".into(), |s| s.to_string_lossy());
+            format!("-{stem}")
+        });
+        PathBuf::from("runs").join(format!(
+            "{name}-{}{config}-seed{}",
+            args.plant.name(),
+            args.seed
+        ))
     });
     if out.is_file() {
         return Err(Failure::usage(format!(
@@ -237,8 +258,12 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         } else {
             generations.to_string()
         };
+        let config = args
+            .plant_config
+            .as_ref()
+            .map_or_else(String::new, |c| format!(" plant-config={}", c.display()));
         print_stdout(&format!(
-            "seed={} experiment={experiment} plant={} {} generations={limit} population={population}\n",
+            "seed={} experiment={experiment} plant={}{config} {} generations={limit} population={population}\n",
             args.seed,
             args.plant.name(),
             settings.algorithm
@@ -282,10 +307,15 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             &stop,
             &mut |_, generation| {
                 bar.inc(1);
-                bar.set_message(format!(
-                    "linear={:.4} angular={:.4}",
-                    generation.best_so_far.linear, generation.best_so_far.angular
-                ));
+                // What the run would emit now, measured as the final table will be (AE
+                // on the train route from rest): for the paper's per-channel selection
+                // that pairing was never evaluated as such. One episode per generation,
+                // and only when the bar is drawn.
+                if !bar.is_hidden() {
+                    let config = reporter.config_for(&generation.best);
+                    let ae = reporter.fitness_from_rest(&config, &Route::train());
+                    bar.set_message(format!("linear={:.4} angular={:.4}", ae.linear, ae.angular));
+                }
             },
         )
     });
@@ -298,16 +328,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     let verdict = verdict::judge(&reporter, &result.config, &baseline_command(args));
     let refused = args.strict && !verdict.warnings.is_empty();
     run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
-    report::write(
-        &out,
-        &settings,
-        args.plant.name(),
-        &reporter,
-        &result,
-        &verdict,
-        args.plot,
-    )
-    .map_err(Failure::new)?;
+    let run = report::Run {
+        settings: &settings,
+        plant: args.plant.name(),
+        plant_config: args.plant_config.as_deref(),
+        result: &result,
+        verdict: &verdict,
+    };
+    report::write(&out, &run, &reporter, args.plot).map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
     let emit = args
         .emit
@@ -347,8 +375,12 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     }
     if result.interrupted {
         eprintln!(
-            "tuner-host: interrupted after {} generations; the outputs cover those",
-            result.history.len()
+            "tuner-host: interrupted after {} generations; the outputs cover those{}",
+            result.history.len(),
+            args.emit.as_ref().map_or_else(String::new, |p| format!(
+                "; --emit skipped ({} not written): an interrupted run's best is not its result",
+                p.display()
+            ))
         );
         return Ok(130);
     }
