@@ -174,6 +174,22 @@ impl Plant for MorseLike {
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
         self.command.linear += command.linear;
         self.command.angular += command.angular;
+        self.advance()
+    }
+}
+
+impl MorseLike {
+    /// One period with the velocity command set to `velocity` instead of accumulated:
+    /// MORSE's actuator as a ROS robot sees it, the accumulation being done by whoever
+    /// sends the command (`tuner-host ros2`). Feeding it the running sum of the PID
+    /// outputs, added in `f32` in the same order, gives exactly [`Plant::step`]'s result.
+    pub fn step_velocity_command(&mut self, velocity: Twist<f32>) -> Twist<f32> {
+        self.command = velocity;
+        self.advance()
+    }
+
+    /// The period after the command is set: delay, lag and acceleration limit.
+    fn advance(&mut self) -> Twist<f32> {
         let target = self.delay.push(self.command);
         self.velocity = Twist::new(
             approach(

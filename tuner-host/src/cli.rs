@@ -35,6 +35,10 @@ pub enum Command {
     /// Run every algorithm over several seeds at the same evaluation budget and write
     /// `compare.csv` and `compare.md`.
     Compare(crate::compare::CompareArgs),
+    /// On a live ROS 2 robot or simulator (feature `ros2`): serve a plant as a robot,
+    /// evaluate gains, tune.
+    #[cfg(feature = "ros2")]
+    Ros2(crate::ros2::commands::Ros2Args),
 }
 
 /// An error for the user: one line, and the exit code to leave with.
@@ -104,6 +108,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Evaluate(args)) => crate::evaluate::command(&args),
         Some(Command::Compare(args)) => crate::compare::command(&args),
+        #[cfg(feature = "ros2")]
+        Some(Command::Ros2(args)) => crate::ros2::commands::command(&args),
         None => crate::tune::command(&cli.tune, &command_line),
     };
     match result {

@@ -46,6 +46,8 @@ pub mod plot;
 pub mod pso;
 pub mod random;
 pub mod report;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod run;
 pub mod search;
 pub mod tune;

@@ -1,0 +1,191 @@
+//! The options every `ros2` command shares: where the robot is on the ROS graph
+//! ([`GraphArgs`]) and how the live loop drives it ([`LoopArgs`]).
+
+use super::link::{resolve, CommandType, Topics};
+use super::live::LoopSettings;
+use super::safety::CommandLimits;
+use crate::cli::Failure;
+
+/// Robots whose topics `--robot` knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RobotProfile {
+    /// Clearpath A200 Husky on ROS 2 Jazzy: namespace `/a200_0000`, `cmd_vel`
+    /// TwistStamped, odometry `platform/odom`.
+    ClearpathA200,
+}
+
+impl RobotProfile {
+    fn namespace(self) -> &'static str {
+        match self {
+            RobotProfile::ClearpathA200 => "/a200_0000",
+        }
+    }
+
+    fn odom_topic(self) -> &'static str {
+        match self {
+            RobotProfile::ClearpathA200 => "platform/odom",
+        }
+    }
+}
+
+/// Largest DDS domain id a ROS 2 participant can use (its ports must fit in 16 bits).
+pub const MAX_DOMAIN_ID: u16 = 232;
+
+/// Where the robot is on the ROS graph.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct GraphArgs {
+    /// DDS domain id (default: `ROS_DOMAIN_ID`, else 0).
+    #[arg(long, value_name = "N")]
+    pub domain_id: Option<u16>,
+    /// Namespace of the robot's topics (default `/`, or the `--robot`'s).
+    #[arg(long, value_name = "NS")]
+    pub namespace: Option<String>,
+    /// A known robot: sets namespace, command type and odometry topic.
+    #[arg(long, value_enum)]
+    pub robot: Option<RobotProfile>,
+    /// Command topic, relative to the namespace unless it starts with `/`.
+    #[arg(long, value_name = "TOPIC", default_value = "cmd_vel")]
+    pub cmd_topic: String,
+    /// Odometry topic (default `odom`, or the `--robot`'s).
+    #[arg(long, value_name = "TOPIC")]
+    pub odom_topic: Option<String>,
+    /// Command message type.
+    #[arg(long, value_enum, default_value_t = CommandType::TwistStamped)]
+    pub cmd_type: CommandType,
+}
+
+impl GraphArgs {
+    /// The domain and full topic names.
+    ///
+    /// # Errors
+    /// A usage failure for a domain id out of range (`--domain-id` or `ROS_DOMAIN_ID`).
+    pub fn topics(&self) -> Result<Topics, Failure> {
+        let domain_id = match self.domain_id {
+            Some(d) => d,
+            None => match std::env::var("ROS_DOMAIN_ID") {
+                Ok(v) if !v.trim().is_empty() => v.trim().parse().map_err(|_| {
+                    Failure::usage(format!("ROS_DOMAIN_ID={v:?}: not a domain id (0..=232)"))
+                })?,
+                _ => 0,
+            },
+        };
+        if domain_id > MAX_DOMAIN_ID {
+            return Err(Failure::usage(format!(
+                "domain id {domain_id}: must be 0..={MAX_DOMAIN_ID}"
+            )));
+        }
+        let namespace = self
+            .namespace
+            .clone()
+            .or_else(|| self.robot.map(|r| r.namespace().to_string()))
+            .unwrap_or_else(|| "/".to_string());
+        if !namespace.starts_with('/') {
+            return Err(Failure::usage(format!(
+                "--namespace {namespace}: must start with /"
+            )));
+        }
+        let odom = self
+            .odom_topic
+            .clone()
+            .or_else(|| self.robot.map(|r| r.odom_topic().to_string()))
+            .unwrap_or_else(|| "odom".to_string());
+        Ok(Topics {
+            domain_id,
+            cmd: resolve(&namespace, &self.cmd_topic),
+            odom: resolve(&namespace, &odom),
+            cmd_type: self.cmd_type,
+        })
+    }
+}
+
+/// How the live loop drives the robot.
+#[derive(Clone, Debug, clap::Args)]
+pub struct LoopArgs {
+    /// The robot runs in lockstep (`ros2 robot --lockstep`): one period per command,
+    /// stamps in simulated time.
+    #[arg(long)]
+    pub lockstep: bool,
+    /// Largest |linear velocity command|, m/s.
+    #[arg(long, value_name = "M_S", default_value_t = 1.0)]
+    pub max_linear: f32,
+    /// Largest |angular velocity command|, rad/s.
+    #[arg(long, value_name = "RAD_S", default_value_t = 1.0)]
+    pub max_angular: f32,
+    /// Largest change of the linear command, m/s² (`inf`: none).
+    #[arg(long, value_name = "M_S2", default_value_t = DEFAULT_MAX_LINEAR_ACCEL_M_S2)]
+    pub max_linear_accel: f32,
+    /// Largest change of the angular command, rad/s² (`inf`: none).
+    #[arg(long, value_name = "RAD_S2", default_value_t = DEFAULT_MAX_ANGULAR_ACCEL_RAD_S2)]
+    pub max_angular_accel: f32,
+    /// Abort an episode whose error on either channel stays above this for 1 s.
+    #[arg(long, value_name = "E", default_value_t = 0.5)]
+    pub abort_error: f32,
+}
+
+/// Default `--max-linear-accel`, m/s²: above what gains tuned offline on `morse-like` ask
+/// on the paper's routes (5.5 m/s²; 11.9 rad/s² angular, from the D-on-error kick at the
+/// steps), so a good controller runs exactly as it would offline, while a wild candidate
+/// is held to it. The robot's own controller limits further (the A200's: 3 m/s², 6 rad/s²).
+pub const DEFAULT_MAX_LINEAR_ACCEL_M_S2: f32 = 10.0;
+
+/// Default `--max-angular-accel`, rad/s² (see the linear one).
+pub const DEFAULT_MAX_ANGULAR_ACCEL_RAD_S2: f32 = 20.0;
+
+impl LoopArgs {
+    /// The loop's settings.
+    ///
+    /// # Errors
+    /// A usage failure naming a bad limit.
+    pub fn settings(&self) -> Result<LoopSettings, Failure> {
+        let limits = CommandLimits {
+            max_linear_m_s: self.max_linear,
+            max_angular_rad_s: self.max_angular,
+            max_linear_accel_m_s2: self.max_linear_accel,
+            max_angular_accel_rad_s2: self.max_angular_accel,
+        };
+        limits.validate().map_err(Failure::usage)?;
+        if !(self.abort_error > 0.0 && self.abort_error.is_finite()) {
+            return Err(Failure::usage(format!(
+                "--abort-error {}: must be a positive number",
+                self.abort_error
+            )));
+        }
+        Ok(LoopSettings {
+            lockstep: self.lockstep,
+            limits,
+            abort_error: self.abort_error,
+        })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_a200_profile_puts_odometry_under_platform() {
+        let args = GraphArgs {
+            domain_id: Some(7),
+            robot: Some(RobotProfile::ClearpathA200),
+            cmd_topic: "cmd_vel".into(),
+            ..GraphArgs::default()
+        };
+        let t = args.topics().expect("valid");
+        assert_eq!(t.cmd, "/a200_0000/cmd_vel");
+        assert_eq!(t.odom, "/a200_0000/platform/odom");
+        assert_eq!(t.cmd_type, CommandType::TwistStamped);
+    }
+
+    #[test]
+    fn a_domain_id_past_232_is_a_usage_error() {
+        let args = GraphArgs {
+            domain_id: Some(233),
+            cmd_topic: "cmd_vel".into(),
+            ..GraphArgs::default()
+        };
+        let e = args.topics().expect_err("out of range");
+        assert_eq!(e.code, 2);
+        assert!(e.message.contains("233"), "{}", e.message);
+    }
+}

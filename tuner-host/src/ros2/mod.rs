@@ -1,0 +1,27 @@
+//! `tuner-host ros2 ...` (feature `ros2`, SPEC §8): the tuner on a live ROS 2 robot or
+//! simulator, over DDS in pure Rust (`ros2-client` on RustDDS; no ROS installation).
+//!
+//! ```text
+//! tuner-host ros2 robot --plant morse-like [--lockstep]          # a plant as a ROS robot
+//! tuner-host ros2 evaluate --gains gains.rs --route test --log run.mcap
+//! tuner-host ros2 tune --algorithm ep-plus --budget 200 --emit gains.rs --log logs/
+//! ```
+//!
+//! - [`msg`]: the message types as serde structs in `.msg` field order;
+//! - [`link`]: the participant, the topics and their QoS, waiting with a deadline;
+//! - [`safety`]: the command's limits, the abort rule, rest;
+//! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`;
+//! - [`timing`]: latency and period jitter per episode;
+//! - [`bag`]: episodes recorded as ROS 2 bags (MCAP) that `identify` reads;
+//! - [`robot`]: `ros2 robot`, a plant-model preset served as a ROS 2 robot;
+//! - [`args`]: the options shared by the `ros2` commands.
+
+pub mod args;
+pub mod bag;
+pub mod commands;
+pub mod link;
+pub mod live;
+pub mod msg;
+pub mod robot;
+pub mod safety;
+pub mod timing;
