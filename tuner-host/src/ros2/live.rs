@@ -35,6 +35,10 @@ const FRESH_MESSAGES: usize = 10;
 /// The periods that count as "a period apart": 10 to 30 ms.
 const FRESH_PERIOD: (Duration, Duration) = (Duration::from_millis(10), Duration::from_millis(30));
 
+/// In lockstep, the most periods to wait at rest for speeds of exactly zero (5 s of
+/// simulated time).
+const LOCKSTEP_SETTLE_PERIODS: usize = 250;
+
 /// How the live loop runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoopSettings {
@@ -231,7 +235,8 @@ impl Robot {
     }
 
     /// Waits for the first odometry and for the robot to subscribe our commands, then
-    /// until the robot is at rest, publishing a zero command for each odometry message
+    /// until the robot is at rest (in lockstep: exactly still, for at most
+    /// [`LOCKSTEP_SETTLE_PERIODS`]), publishing a zero command for each odometry message
     /// meanwhile. Returns the odometry at rest.
     ///
     /// # Errors
@@ -239,8 +244,11 @@ impl Robot {
     /// message, [`ODOMETRY_TIMEOUT`] after), Ctrl-C or a DDS failure.
     pub fn wait_for_rest(&mut self, stop: &AtomicBool) -> Result<(Odometry, Instant), End> {
         let mut first = None;
+        let mut resting = 0usize;
         loop {
-            let timeout = if self.last.is_some() {
+            // Until the robot hears us, a lockstep robot only repeats its odometry: give
+            // discovery its time before calling the odometry lost.
+            let timeout = if self.heard && self.last.is_some() {
                 ODOMETRY_TIMEOUT
             } else {
                 DISCOVERY_TIMEOUT
@@ -261,7 +269,15 @@ impl Robot {
                         }
                     }
                     self.count_fresh(skipped, previous_at.map(|p| at.duration_since(p)));
-                    if self.heard && self.live() && safety::at_rest(measurement(&odom)) {
+                    let y = measurement(&odom);
+                    resting = if safety::at_rest(y) { resting + 1 } else { 0 };
+                    // Lockstep time is cheap: wait for exact rest (a reset plant), so that
+                    // every episode starts from the same state, bounded for a simulator
+                    // whose speeds never reach zero.
+                    let settled = !self.settings.lockstep
+                        || (y.linear == 0.0 && y.angular == 0.0)
+                        || resting >= LOCKSTEP_SETTLE_PERIODS;
+                    if self.heard && self.live() && resting > 0 && settled {
                         return Ok((odom, at));
                     }
                     self.send(zero).map_err(End::Failed)?;

@@ -2,8 +2,10 @@
 //! command sent for it, and the period between odometry messages with its jitter (the
 //! distance from the 20 ms a 50 Hz robot promises).
 
-use plant_model::SAMPLE_TIME_S;
 use std::time::Duration;
+
+/// The robot's promised period, s: 50 Hz (as f64 exactly, not the f32 `SAMPLE_TIME_S`).
+const NOMINAL_PERIOD_S: f64 = 0.02;
 
 /// Latencies and periods of one episode.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -57,8 +59,11 @@ impl Timing {
 
     /// Medians and maxima (zeros for no records).
     pub fn summary(&self) -> TimingSummary {
-        let nominal = f64::from(SAMPLE_TIME_S);
-        let jitter: Vec<f64> = self.period_s.iter().map(|p| (p - nominal).abs()).collect();
+        let jitter: Vec<f64> = self
+            .period_s
+            .iter()
+            .map(|p| (p - NOMINAL_PERIOD_S).abs())
+            .collect();
         TimingSummary {
             latency: spread(&self.latency_s),
             period: spread(&self.period_s),

@@ -1,0 +1,341 @@
+//! `tuner-host ros2` end to end over DDS on this machine: a `ros2 robot` process and the
+//! tuner process, each test on its own ROS domain, every child killed when a test ends
+//! (pass or fail). The tests run one at a time: the real-time ones measure timing, and two
+//! cores are not enough for two 50 Hz loops and a build.
+#![cfg(all(feature = "ros2", unix))]
+
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn serial() -> MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+const BIN: &str = env!("CARGO_BIN_EXE_tuner-host");
+
+/// A child process killed on drop, so a failing test leaves no robot running.
+struct Process(Child);
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn robot(domain: u16, extra: &[&str]) -> Process {
+    let mut args = vec!["ros2", "robot", "--domain-id"];
+    let d = domain.to_string();
+    args.push(&d);
+    args.extend_from_slice(extra);
+    Process(
+        Command::new(BIN)
+            .args(&args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("robot starts"),
+    )
+}
+
+fn run(args: &[&str], dir: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("tuner-host runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Gains tuned offline on `morse-like` (a short ep-plus run), in `dir/gains.rs`.
+fn tuned_gains(dir: &Path) -> PathBuf {
+    let o = run(
+        &[
+            "--algorithm",
+            "ep-plus",
+            "--plant",
+            "morse-like",
+            "--budget",
+            "200",
+            "--emit",
+            "gains.rs",
+            "--out",
+            "offline",
+            "--quiet",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    dir.join("gains.rs")
+}
+
+/// `(ae_linear, ae_angular)` of a `route=... ae_linear=... ae_angular=...` line.
+fn ae(line: &str) -> (f32, f32) {
+    let field = |name: &str| -> f32 {
+        line.split_whitespace()
+            .find_map(|w| w.strip_prefix(name))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no {name} in {line:?}"))
+    };
+    (field("ae_linear="), field("ae_angular="))
+}
+
+fn first_line(o: &Output) -> String {
+    stdout(o).lines().next().unwrap_or_default().to_string()
+}
+
+fn offline_line(dir: &Path, route: &str) -> String {
+    let o = run(&["evaluate", "--gains", "gains.rs", "--route", route], dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    first_line(&o)
+}
+
+/// Messages per topic of a bag, and its schema names per topic.
+fn bag_topics(path: &Path) -> Vec<(String, String, usize)> {
+    let bytes = std::fs::read(path).expect("bag written");
+    let mut topics: Vec<(String, String, usize)> = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let m = m.expect("a message");
+        let schema = m.channel.schema.as_ref().map(|s| s.name.clone());
+        assert_eq!(m.channel.message_encoding, "cdr");
+        match topics.iter_mut().find(|t| t.0 == m.channel.topic) {
+            Some(t) => t.2 += 1,
+            None => topics.push((m.channel.topic.clone(), schema.unwrap_or_default(), 1)),
+        }
+    }
+    topics.sort();
+    topics
+}
+
+#[test]
+fn lockstep_evaluate_is_the_offline_evaluate_bit_for_bit() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    tuned_gains(dir.path());
+    let _robot = robot(161, &["--plant", "morse-like", "--lockstep"]);
+    for route in ["train", "test"] {
+        let log = format!("{route}.mcap");
+        let o = run(
+            &[
+                "ros2",
+                "evaluate",
+                "--gains",
+                "gains.rs",
+                "--route",
+                route,
+                "--lockstep",
+                "--domain-id",
+                "161",
+                "--log",
+                &log,
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        // Same controller, same plant, same steps: the same f32s, printed the same way.
+        assert_eq!(first_line(&o), offline_line(dir.path(), route));
+        assert!(stdout(&o).contains("timing: latency"), "{}", stdout(&o));
+        // 300 commands; the odometry at rest plus one per command.
+        assert_eq!(
+            bag_topics(&dir.path().join(&log)),
+            vec![
+                (
+                    "/cmd_vel".into(),
+                    "geometry_msgs/msg/TwistStamped".into(),
+                    300
+                ),
+                ("/odom".into(), "nav_msgs/msg/Odometry".into(), 301),
+            ]
+        );
+    }
+}
+
+#[test]
+fn real_time_evaluate_is_within_ten_percent_of_offline() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    tuned_gains(dir.path());
+    let _robot = robot(162, &["--plant", "morse-like"]);
+    let started = Instant::now();
+    let o = run(
+        &[
+            "ros2",
+            "evaluate",
+            "--gains",
+            "gains.rs",
+            "--route",
+            "train",
+            "--domain-id",
+            "162",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A 6 s route at 50 Hz cannot take less than 6 s in real time.
+    assert!(started.elapsed() >= Duration::from_secs(6));
+    let live = ae(&first_line(&o));
+    let offline = ae(&offline_line(dir.path(), "train"));
+    for (l, f) in [(live.0, offline.0), (live.1, offline.1)] {
+        assert!(
+            (l - f).abs() <= 0.1 * f,
+            "live {live:?} against offline {offline:?}\n{}",
+            stdout(&o)
+        );
+    }
+}
+
+#[test]
+fn a_killed_robot_stops_the_tuner_within_a_second_of_the_timeout_with_a_zero_command() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    tuned_gains(dir.path());
+    let domain = 163;
+    let watcher = CommandWatcher::new(domain);
+    let mut robot = robot(domain, &["--plant", "morse-like"]);
+    let tuner = Process(
+        Command::new(BIN)
+            .args([
+                "ros2",
+                "evaluate",
+                "--gains",
+                "gains.rs",
+                "--domain-id",
+                "163",
+                "--log",
+                "never.mcap",
+            ])
+            .current_dir(dir.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("tuner starts"),
+    );
+    // Mid-episode: wait until commands flow (the episode runs), then a while more.
+    assert!(
+        watcher.wait_for_commands(Duration::from_secs(15)),
+        "no commands"
+    );
+    std::thread::sleep(Duration::from_secs(2));
+    robot.0.kill().expect("kill the robot");
+    let killed_at = Instant::now();
+    let mut tuner = tuner;
+    let status = loop {
+        if let Some(s) = tuner.0.try_wait().expect("wait") {
+            break s;
+        }
+        assert!(
+            killed_at.elapsed() < Duration::from_secs(5),
+            "still running"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let exited_after = killed_at.elapsed();
+    let mut err = String::new();
+    if let Some(mut e) = tuner.0.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    assert_eq!(status.code(), Some(1), "{err}");
+    // 0.5 s without odometry, then at most 1 s to stop.
+    assert!(
+        exited_after <= Duration::from_millis(1500),
+        "{exited_after:?}"
+    );
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains("/odom"), "{err}");
+    // The episode did not finish: no bag.
+    assert!(!dir.path().join("never.mcap").exists());
+    let last = watcher.last_command().expect("commands seen");
+    assert_eq!(last, (0.0, 0.0), "the last command must stop the robot");
+}
+
+/// A subscriber of `/cmd_vel` on `domain`, as a robot would be, remembering the newest
+/// command (by stamp).
+struct CommandWatcher {
+    seen: std::sync::Arc<Mutex<Option<(u64, f64, f64)>>>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl CommandWatcher {
+    fn new(domain: u16) -> Self {
+        use tuner_host::ros2::link::{CommandSubscription, CommandType, Participant, Topics};
+        let seen = std::sync::Arc::new(Mutex::new(None));
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let (s, st) = (seen.clone(), stop.clone());
+        let thread = std::thread::spawn(move || {
+            let mut participant = Participant::join(domain, "watcher").expect("DDS");
+            let topics = Topics {
+                domain_id: domain,
+                cmd: "/cmd_vel".into(),
+                odom: "/odom".into(),
+                cmd_type: CommandType::TwistStamped,
+            };
+            let sub = CommandSubscription::new(&mut participant, &topics).expect("sub");
+            while !st.load(std::sync::atomic::Ordering::SeqCst) {
+                while let Ok(Some((stamp, twist))) = sub.take() {
+                    let t = stamp.map_or(0, |t| t.as_nanos());
+                    let mut g = s.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                    if g.is_none_or(|(old, _, _)| t >= old) {
+                        *g = Some((t, twist.linear.x, twist.angular.z));
+                    }
+                }
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        });
+        Self {
+            seen,
+            stop,
+            thread: Some(thread),
+        }
+    }
+
+    fn last_command(&self) -> Option<(f64, f64)> {
+        // Let the last messages arrive.
+        std::thread::sleep(Duration::from_millis(300));
+        let g = self
+            .seen
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        g.map(|(_, l, a)| (l, a))
+    }
+
+    /// Waits until a non-zero command was seen.
+    fn wait_for_commands(&self, within: Duration) -> bool {
+        let start = Instant::now();
+        while start.elapsed() < within {
+            let g = *self
+                .seen
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            if g.is_some_and(|(_, l, a)| l != 0.0 || a != 0.0) {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        false
+    }
+}
+
+impl Drop for CommandWatcher {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
