@@ -7,7 +7,7 @@
 //! no half-written bag.
 
 use super::msg::{definitions, Definition};
-use crate::output::{self, OutputError};
+use crate::outputs::atomic::{self as output, OutputError};
 use mcap::records::MessageHeader;
 use ros2_client::rustdds::cdr_encoding;
 use serde::Serialize;

@@ -13,12 +13,11 @@
 //! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`;
 //! - [`timing`]: latency and period jitter per episode;
 //! - [`bag`]: episodes recorded as ROS 2 bags (MCAP) that `identify` reads;
-//! - [`robot`]: `ros2 robot`, a plant-model preset served as a ROS 2 robot;
-//! - [`args`]: the options shared by the `ros2` commands.
+//! - [`robot`]: `ros2 robot`, a plant-model preset served as a ROS 2 robot.
+//!
+//! The command line (options, exit codes) is `crate::commands::ros2`.
 
-pub mod args;
 pub mod bag;
-pub mod commands;
 pub mod link;
 pub mod live;
 pub mod msg;
