@@ -98,12 +98,25 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
                 args.gains.display()
             ))
         })?;
-    let fit = fitness_of(&report);
+    let text = report_text(args.route, &report);
+    if let Some(path) = &args.csv {
+        run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
+    }
+    print_stdout(&text)?;
+    Ok(0)
+}
+
+/// What `evaluate` prints for `report` on `route`: the line
+/// `route=<name> ae_linear=<v> ae_angular=<v>` (the format of a gains file's header), then
+/// per channel the other integral metrics and each step's overshoot, rise and settling
+/// time and steady-state error. `ros2 evaluate` prints the same for a live episode.
+pub fn report_text(route: RouteName, report: &plant_model::EpisodeReport) -> String {
+    let fit = fitness_of(report);
     let mut text = String::new();
     let _ = writeln!(
         text,
         "route={} ae_linear={:?} ae_angular={:?}",
-        args.route.name(),
+        route.name(),
         fit.linear,
         fit.angular
     );
@@ -134,9 +147,5 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
             );
         }
     }
-    if let Some(path) = &args.csv {
-        run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
-    }
-    print_stdout(&text)?;
-    Ok(0)
+    text
 }

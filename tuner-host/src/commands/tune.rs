@@ -112,6 +112,29 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 /// # Errors
 /// Bad flags (usage), unreadable plant parameters, or an output that cannot be written.
 pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
+    command_with(args, command_line, None).map(|(code, _)| code)
+}
+
+/// Episodes scored elsewhere than on the plant model: a live robot (`ros2 tune`). The
+/// plant model (`--plant`) still sets the controller setup and the reported AE lines,
+/// so the gains file stays reproducible by `evaluate` and the firmware.
+pub struct External<'a> {
+    /// Scores each genome (in order, one episode at a time).
+    pub objective: &'a mut (dyn Objective + Send),
+    /// The stop flag the caller's Ctrl-C handler sets (a process has one handler).
+    pub stop: Arc<AtomicBool>,
+}
+
+/// [`command`], optionally on an [`External`] objective; also returns the run's result
+/// (`None` if not even one generation was scored).
+///
+/// # Errors
+/// As [`command`].
+pub fn command_with(
+    args: &TuneArgs,
+    command_line: &str,
+    external: Option<External<'_>>,
+) -> Result<(u8, Option<run::RunResult>), Failure> {
     let experiment = args.experiment.unwrap_or(3);
     let (preset_mutation, preset_population) = preset(experiment);
     let algorithm = args.algorithm;
@@ -226,22 +249,27 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             settings.algorithm
         ))?;
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second handler cannot be installed in the same process (tests); ignore that.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
     let reporter = ClosedLoop::new(plant, args.scalar);
-    let mut objective: Box<dyn Objective + Send> = if args.objective.is_paper() {
-        Box::new(Evaluator::new(
-            plant,
-            Route::train(),
-            args.scalar,
-            args.carry_over,
-        ))
-    } else {
-        args.objective.build(&plant, args.scalar)?
+    let mut own: Box<dyn Objective + Send>;
+    let (stop, objective): (Arc<AtomicBool>, &mut (dyn Objective + Send)) = match external {
+        Some(e) => (e.stop, e.objective),
+        None => {
+            let stop = Arc::new(AtomicBool::new(false));
+            let flag = Arc::clone(&stop);
+            // A second handler cannot be installed in the same process (tests); ignore that.
+            let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+            own = if args.objective.is_paper() {
+                Box::new(Evaluator::new(
+                    plant,
+                    Route::train(),
+                    args.scalar,
+                    args.carry_over,
+                ))
+            } else {
+                args.objective.build(&plant, args.scalar)?
+            };
+            (stop, own.as_mut())
+        }
     };
     let mut optimizer = algorithm
         .build(ep_settings, SearchBox::default(), &plant)
@@ -259,7 +287,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             &settings,
             limits,
             optimizer.as_mut(),
-            objective.as_mut(),
+            &mut *objective,
             &reporter,
             &stop,
             &mut |_, generation| {
@@ -309,7 +337,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             "tuner-host: interrupted after {} generations; the outputs cover those",
             result.history.len()
         );
-        return Ok(130);
+        return Ok((130, Some(result)));
     }
-    Ok(0)
+    Ok((0, Some(result)))
 }

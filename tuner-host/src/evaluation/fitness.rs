@@ -14,6 +14,13 @@ use rayon::prelude::*;
 pub trait Objective {
     /// Fitness of every genome of `batch`, in order.
     fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness>;
+
+    /// `false` if the last batch could not be scored in full (a live robot stopped
+    /// mid-generation, `ros2 tune`): the driver then drops that batch and stops, so the
+    /// outputs cover whole generations only. A model always scores in full.
+    fn complete(&self) -> bool {
+        true
+    }
 }
 
 /// Any `FnMut(&[Genome]) -> Vec<Fitness>` is an objective (analytic test functions).

@@ -77,6 +77,10 @@ pub fn search(
             break;
         }
         let fitness = objective.evaluate(&batch);
+        if !objective.complete() {
+            interrupted = true;
+            break;
+        }
         evaluations += batch.len();
         optimizer.tell(&batch, &fitness);
         let best_so_far = optimizer.best().map(|(_, f)| f)?;

@@ -1,0 +1,117 @@
+//! `tuner-host ros2 evaluate`: an emitted gains file on the live robot, printed as
+//! `tuner-host evaluate` prints it, then the loop's timing.
+
+use super::{end_failure, interrupt_flag, write_log, GraphArgs, LoopArgs};
+use crate::commands::evaluate::{report_text, RouteName};
+use crate::evaluation::ScalarKind;
+use crate::failure::{print_stdout, Failure};
+use crate::outputs::atomic as output;
+use crate::outputs::{emit, run_files};
+use crate::ros2::live::{End, Robot};
+use crate::ros2::timing::TimingSummary;
+use std::path::PathBuf;
+
+/// Options of `ros2 evaluate`.
+#[derive(Debug, clap::Args)]
+pub struct EvaluateArgs {
+    /// A gains file written by `tuner-host --emit`.
+    #[arg(long, value_name = "FILE")]
+    pub gains: PathBuf,
+    /// Route to run.
+    #[arg(long, value_enum, default_value_t = RouteName::Train)]
+    pub route: RouteName,
+    /// Record the episode (commands and odometry) as a ROS 2 bag (MCAP) for `identify`.
+    #[arg(long, value_name = "OUT.mcap")]
+    pub log: Option<PathBuf>,
+    /// Also write the step response as CSV (the columns of `evaluate --csv`).
+    #[arg(long, value_name = "PATH")]
+    pub csv: Option<PathBuf>,
+    /// Number type of the controller (default: the file's).
+    #[arg(long, value_enum)]
+    pub scalar: Option<ScalarKind>,
+    /// Where the robot is.
+    #[command(flatten)]
+    pub graph: GraphArgs,
+    /// How to drive it.
+    #[command(flatten)]
+    pub drive: LoopArgs,
+}
+
+/// The timing line of the summary (jitter only in real time: a lockstep robot has no
+/// period to keep).
+pub fn timing_line(t: &TimingSummary, lockstep: bool) -> String {
+    if lockstep {
+        format!("timing: latency {} period {}\n", t.latency, t.period)
+    } else {
+        format!(
+            "timing: latency {} period {} jitter {}\n",
+            t.latency, t.period, t.jitter
+        )
+    }
+}
+
+/// Runs `ros2 evaluate`.
+///
+/// # Errors
+/// Bad options or gains file, DDS failed, the odometry stopped, the episode was aborted
+/// or interrupted, or an output cannot be written.
+pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
+    let topics = args.graph.topics()?;
+    let settings = args.drive.settings()?;
+    let text = std::fs::read_to_string(&args.gains)
+        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    let file = emit::parse(&text)
+        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    for (flag, path) in [("--log", &args.log), ("--csv", &args.csv)] {
+        if let Some(p) = path {
+            output::check_writable_file(p).map_err(|e| Failure::usage(format!("{flag} {e}")))?;
+        }
+    }
+    let scalar = args.scalar.unwrap_or(file.scalar);
+    let stop = interrupt_flag();
+    let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
+    let route = args.route.route();
+    let mut samples = Vec::with_capacity(route.len());
+    let mut episode = robot
+        .episode(
+            scalar,
+            &file.config,
+            &route,
+            args.log.is_some(),
+            &stop,
+            &mut |s: &plant_model::Sample| samples.push(*s),
+        )
+        .map_err(|e| {
+            Failure::new(format!(
+                "--gains {}: invalid CONFIG: {e:?}",
+                args.gains.display()
+            ))
+        })?;
+    if let Some(f) = end_failure(&episode.end, &robot) {
+        return Err(f);
+    }
+    // The episode finished (completed or aborted): its log and step response are written.
+    write_log(&mut episode, args.log.as_deref())?;
+    if let Some(path) = &args.csv {
+        run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
+    }
+    if episode.end == End::Aborted {
+        return Err(Failure::new(format!(
+            "aborted: the error stayed above --abort-error {} for 1 s; stopped the robot",
+            args.drive.abort_error
+        )));
+    }
+    let Some(report) = &episode.report else {
+        return Err(Failure::new("the episode did not run"));
+    };
+    let mut out = report_text(args.route, report);
+    out.push_str(&timing_line(&episode.timing.summary(), settings.lockstep));
+    if episode.limited > 0 {
+        eprintln!(
+            "note: {} commands were held to the velocity or acceleration limits",
+            episode.limited
+        );
+    }
+    print_stdout(&out)?;
+    Ok(0)
+}

@@ -1,0 +1,329 @@
+//! `tuner-host ros2 tune`: the tuner's own run (search, outputs, emitted file: the
+//! [`crate::commands::tune`] code) with each candidate scored by one live episode on the
+//! robot instead of the plant model. The model (`--plant`, default `morse-like`, the
+//! reading of a velocity-commanded ROS robot) still sets the controller setup and the AE
+//! lines of the gains file, so `evaluate` and the firmware reproduce them; the live AE of
+//! the winner is printed beside them.
+//!
+//! Besides the tuner's files, `--out` gets `episodes.csv` (one row per finished episode:
+//! gains, live AE, how it ended, timing) and `--log DIR` one bag per finished episode.
+
+use super::evaluate::timing_line;
+use super::{end_failure, interrupt_flag, GraphArgs, LoopArgs};
+use crate::commands::tune::{self as offline, External, DEFAULT_SEED};
+use crate::evaluation::fitness::{config_for, fitness_of, UNFIT};
+use crate::evaluation::objective::{FitnessKind, ObjectiveArgs, RouteSet};
+use crate::evaluation::plants::{self, PlantName};
+use crate::evaluation::{Objective, ScalarKind};
+use crate::failure::{print_stdout, Failure};
+use crate::genome::{Channel, Fitness, Genome};
+use crate::outputs::atomic as output;
+use crate::ros2::live::{End, Robot};
+use crate::ros2::timing::Timing;
+use crate::search::ep::Mutation;
+use crate::search::Algorithm;
+use plant_model::{AnyPlant, Route};
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+/// Options of `ros2 tune`.
+#[derive(Debug, clap::Args)]
+pub struct TuneArgs {
+    /// The search (as `tuner-host --algorithm`).
+    #[arg(long, value_enum, default_value_t = Algorithm::EpPlus)]
+    pub algorithm: Algorithm,
+    /// Episodes to spend (one per candidate): 200 is 20 minutes in real time.
+    #[arg(long, value_name = "N", default_value_t = 200,
+          value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub budget: u64,
+    /// Number of generations.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub generations: Option<u32>,
+    /// Individuals per generation (`--algorithm ep`).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(2..=100_000))]
+    pub population: Option<u32>,
+    /// Mutation operator (`--algorithm ep`).
+    #[arg(long, value_enum)]
+    pub mutation: Option<Mutation>,
+    /// Keep the parent in each generation (`--algorithm ep`).
+    #[arg(long)]
+    pub elitist: bool,
+    /// The plant model behind the robot: the controller setup and the gains file's AE
+    /// lines come from it.
+    #[arg(long, value_enum, default_value_t = PlantName::MorseLike)]
+    pub plant: PlantName,
+    /// Seed of every random choice of the run.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
+    /// Number type of the controller in the loop (and in the emitted file).
+    #[arg(long, value_enum, default_value_t = ScalarKind::F32)]
+    pub scalar: ScalarKind,
+    /// Output directory (default: `runs/ros2-<algorithm>-seed<seed>`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Write the winning gains as a Rust constants file.
+    #[arg(long, value_name = "PATH")]
+    pub emit: Option<PathBuf>,
+    /// Also draw the tuner's figures into the output directory.
+    #[arg(long)]
+    pub plot: bool,
+    /// Record every finished episode as `DIR/episode-NNNN.mcap`.
+    #[arg(long, value_name = "DIR")]
+    pub log: Option<PathBuf>,
+    /// No progress bar and no tables on stdout.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Where the robot is.
+    #[command(flatten)]
+    pub graph: GraphArgs,
+    /// How to drive it.
+    #[command(flatten)]
+    pub drive: LoopArgs,
+}
+
+/// Columns of `episodes.csv`.
+const EPISODE_HEADER: [&str; 17] = [
+    "episode",
+    "generation",
+    "kp_linear",
+    "ki_linear",
+    "kd_linear",
+    "kp_angular",
+    "ki_angular",
+    "kd_angular",
+    "ae_linear",
+    "ae_angular",
+    "end",
+    "limited",
+    "latency_median_ms",
+    "latency_max_ms",
+    "period_median_ms",
+    "period_max_ms",
+    "jitter_max_ms",
+];
+
+/// Candidates scored by live episodes, one at a time.
+struct LiveObjective {
+    robot: Robot,
+    plant: AnyPlant,
+    scalar: ScalarKind,
+    log_dir: Option<PathBuf>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    /// Rows of `episodes.csv`.
+    rows: Vec<Vec<String>>,
+    generation: usize,
+    /// What ended the run, if an episode did.
+    fatal: Option<End>,
+    /// A bag that could not be written.
+    log_error: Option<Failure>,
+    complete: bool,
+    timing: Timing,
+}
+
+const UNFIT_PAIR: Fitness = Fitness {
+    linear: UNFIT,
+    angular: UNFIT,
+};
+
+impl LiveObjective {
+    fn one(&mut self, genome: &Genome) -> Fitness {
+        if self.fatal.is_some() {
+            self.complete = false;
+            return UNFIT_PAIR;
+        }
+        let config = config_for(&self.plant, genome);
+        let record = self.log_dir.is_some();
+        let Ok(mut episode) = self.robot.episode(
+            self.scalar,
+            &config,
+            &Route::train(),
+            record,
+            &self.stop,
+            &mut (),
+        ) else {
+            // A configuration the controller refuses never reaches the robot.
+            return UNFIT_PAIR;
+        };
+        if episode.end.is_fatal() {
+            self.fatal = Some(episode.end.clone());
+            self.stop.store(true, Ordering::SeqCst);
+            self.complete = false;
+            return UNFIT_PAIR;
+        }
+        let number = self.rows.len() + 1;
+        if let (Some(dir), Some(bag)) = (&self.log_dir, episode.bag.take()) {
+            let path = dir.join(format!("episode-{number:04}.mcap"));
+            if let Err(e) = bag.bag.write(&path) {
+                self.log_error = Some(Failure::new(format!("--log {}: {e}", path.display())));
+                self.fatal = Some(End::Failed(e.0));
+                self.stop.store(true, Ordering::SeqCst);
+            }
+        }
+        let fitness = match (&episode.end, &episode.report) {
+            (End::Completed, Some(report)) => fitness_of(report),
+            _ => UNFIT_PAIR,
+        };
+        let t = episode.timing.summary();
+        self.timing.extend(&episode.timing);
+        let mut row = vec![number.to_string(), self.generation.to_string()];
+        for channel in [Channel::Linear, Channel::Angular] {
+            let g = genome.gains(channel);
+            row.extend([g.kp, g.ki, g.kd].map(|v| format!("{v:?}")));
+        }
+        row.push(format!("{:?}", fitness.linear));
+        row.push(format!("{:?}", fitness.angular));
+        row.push(
+            match episode.end {
+                End::Aborted => "aborted",
+                _ => "completed",
+            }
+            .into(),
+        );
+        row.push(episode.limited.to_string());
+        for v in [
+            t.latency.median_ms,
+            t.latency.max_ms,
+            t.period.median_ms,
+            t.period.max_ms,
+            t.jitter.max_ms,
+        ] {
+            row.push(format!("{v:.3}"));
+        }
+        self.rows.push(row);
+        fitness
+    }
+}
+
+impl Objective for LiveObjective {
+    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
+        self.complete = true;
+        let fitness = batch.iter().map(|g| self.one(g)).collect();
+        self.generation += 1;
+        fitness
+    }
+
+    fn complete(&self) -> bool {
+        self.complete
+    }
+}
+
+/// Runs `ros2 tune`.
+///
+/// # Errors
+/// Bad options, DDS failed, the odometry stopped (exit 1), Ctrl-C (exit 130), or an output
+/// cannot be written.
+pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
+    let topics = args.graph.topics()?;
+    let settings = args.drive.settings()?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs").join(format!("ros2-{}-seed{}", args.algorithm.name(), args.seed))
+    });
+    if let Some(dir) = &args.log {
+        output::create_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
+    }
+    let plant = plants::load(args.plant, None)?;
+    let stop = interrupt_flag();
+    let robot = Robot::connect(topics, settings).map_err(Failure::new)?;
+    let mut live = LiveObjective {
+        robot,
+        plant,
+        scalar: args.scalar,
+        log_dir: args.log.clone(),
+        stop: stop.clone(),
+        rows: Vec::new(),
+        generation: 0,
+        fatal: None,
+        log_error: None,
+        complete: true,
+        timing: Timing::default(),
+    };
+    let tune_args = offline::TuneArgs {
+        experiment: None,
+        algorithm: args.algorithm,
+        budget: Some(args.budget),
+        objective: ObjectiveArgs {
+            fitness: FitnessKind::Ae,
+            robust: 0,
+            robust_worst: false,
+            route_set: RouteSet::Train,
+        },
+        generations: args.generations,
+        population: args.population,
+        mutation: args.mutation,
+        plant: args.plant,
+        plant_config: None,
+        seed: args.seed,
+        elitist: args.elitist,
+        carry_over: false,
+        scalar: args.scalar,
+        threads: Some(1),
+        out: Some(out.clone()),
+        emit: args.emit.clone(),
+        plot: args.plot,
+        quiet: args.quiet,
+    };
+    let started = Instant::now();
+    let outcome = offline::command_with(
+        &tune_args,
+        command_line,
+        Some(External {
+            objective: &mut live,
+            stop: stop.clone(),
+        }),
+    );
+    let wall_s = started.elapsed().as_secs_f64();
+    live.robot.stop();
+    // Whatever happened, the finished episodes are on disk.
+    if !live.rows.is_empty() {
+        output::create_dir(&out).map_err(Failure::new)?;
+        output::write_csv(&out.join("episodes.csv"), &EPISODE_HEADER, &live.rows)
+            .map_err(Failure::new)?;
+    }
+    if let Some(e) = live.log_error.take() {
+        return Err(e);
+    }
+    if let Some(f) = live
+        .fatal
+        .as_ref()
+        .and_then(|end| end_failure(end, &live.robot))
+    {
+        return Err(f);
+    }
+    let (code, result) = outcome?;
+    let episodes = live.rows.len();
+    if let (Some(result), false) = (result, args.quiet) {
+        let mut text = String::new();
+        if code == 0 {
+            // The winner, live, from rest: the number to compare with the model's.
+            for route in [Route::train(), Route::test()] {
+                let name = if route == Route::train() {
+                    "train"
+                } else {
+                    "test"
+                };
+                let ep = live
+                    .robot
+                    .episode(args.scalar, &result.config, &route, false, &stop, &mut ())
+                    .map_err(|e| Failure::new(format!("the winner's configuration: {e:?}")))?;
+                if let Some(f) = end_failure(&ep.end, &live.robot) {
+                    return Err(f);
+                }
+                if let (End::Completed, Some(report)) = (&ep.end, &ep.report) {
+                    let fit = fitness_of(report);
+                    text.push_str(&format!(
+                        "live route={name} ae_linear={:?} ae_angular={:?} limited={}\n",
+                        fit.linear, fit.angular, ep.limited
+                    ));
+                }
+            }
+        }
+        text.push_str(&format!(
+            "episodes={episodes} wall_s={wall_s:.1} episodes_per_s={:.2}\n",
+            episodes as f64 / wall_s.max(1e-9)
+        ));
+        text.push_str(&timing_line(&live.timing.summary(), settings.lockstep));
+        print_stdout(&text)?;
+    }
+    Ok(code)
+}
