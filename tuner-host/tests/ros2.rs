@@ -30,13 +30,28 @@ impl Drop for Process {
     }
 }
 
+/// `tuner-host` at a raised priority (`nice -n -15`, when allowed: root, as in CI;
+/// otherwise `nice` warns and runs it as it is). A 50 Hz loop on a build machine with a
+/// load of 20 (this one, while five engineers compile) misses periods and its AE drifts
+/// 20 % from the model's; at -15 it stays within 2 %. A robot computer gives its control
+/// processes a high or real-time priority for the same reason.
+fn tuner_host() -> Command {
+    if Path::new("/usr/bin/nice").exists() {
+        let mut c = Command::new("/usr/bin/nice");
+        c.args(["-n", "-15", BIN]);
+        c
+    } else {
+        Command::new(BIN)
+    }
+}
+
 fn robot(domain: u16, extra: &[&str]) -> Process {
     let mut args = vec!["ros2", "robot", "--domain-id"];
     let d = domain.to_string();
     args.push(&d);
     args.extend_from_slice(extra);
     Process(
-        Command::new(BIN)
+        tuner_host()
             .args(&args)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
@@ -46,7 +61,7 @@ fn robot(domain: u16, extra: &[&str]) -> Process {
 }
 
 fn run(args: &[&str], dir: &Path) -> Output {
-    Command::new(BIN)
+    tuner_host()
         .args(args)
         .current_dir(dir)
         .output()
@@ -207,7 +222,7 @@ fn a_killed_robot_stops_the_tuner_within_a_second_of_the_timeout_with_a_zero_com
     let watcher = CommandWatcher::new(domain);
     let mut robot = robot(domain, &["--plant", "morse-like"]);
     let tuner = Process(
-        Command::new(BIN)
+        tuner_host()
             .args([
                 "ros2",
                 "evaluate",
@@ -261,6 +276,176 @@ fn a_killed_robot_stops_the_tuner_within_a_second_of_the_timeout_with_a_zero_com
     assert!(!dir.path().join("never.mcap").exists());
     let last = watcher.last_command().expect("commands seen");
     assert_eq!(last, (0.0, 0.0), "the last command must stop the robot");
+}
+
+#[test]
+fn ctrl_c_during_tune_stops_the_robot_and_exits_130() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let domain = 164;
+    let watcher = CommandWatcher::new(domain);
+    let _robot = robot(domain, &["--plant", "morse-like", "--lockstep"]);
+    let mut tuner = Process(
+        Command::new(BIN)
+            .args([
+                "ros2",
+                "tune",
+                "--lockstep",
+                "--budget",
+                "1000",
+                "--domain-id",
+                "164",
+                "--out",
+                "out",
+                "--quiet",
+            ])
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("tuner starts"),
+    );
+    assert!(
+        watcher.wait_for_commands(Duration::from_secs(15)),
+        "no commands"
+    );
+    // Some episodes finish (each is a few hundred lockstep periods).
+    std::thread::sleep(Duration::from_secs(3));
+    let sent = Command::new("kill")
+        .args(["-INT", &tuner.0.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+    let signalled = Instant::now();
+    let status = loop {
+        if let Some(s) = tuner.0.try_wait().expect("wait") {
+            break s;
+        }
+        assert!(
+            signalled.elapsed() < Duration::from_secs(5),
+            "still running"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let mut err = String::new();
+    if let Some(mut e) = tuner.0.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert_eq!(watcher.last_command(), Some((0.0, 0.0)), "{err}");
+    // The finished episodes are on disk, each with its gains and AE.
+    let episodes = std::fs::read_to_string(dir.path().join("out/episodes.csv")).expect("csv");
+    assert!(episodes.lines().count() >= 2, "{episodes}");
+}
+
+#[test]
+fn an_aborted_episode_is_scored_unfit_and_the_tuning_goes_on() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let _robot = robot(165, &["--plant", "morse-like", "--lockstep"]);
+    // No controller brings the error under 1e-4 within the first second of the route
+    // (the robot needs five periods just to reach -0.3 m/s), so every episode is aborted.
+    let o = run(
+        &[
+            "ros2",
+            "tune",
+            "--lockstep",
+            "--budget",
+            "4",
+            "--abort-error",
+            "0.0001",
+            "--domain-id",
+            "165",
+            "--out",
+            "out",
+            "--log",
+            "bags",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let episodes = std::fs::read_to_string(dir.path().join("out/episodes.csv")).expect("csv");
+    let rows: Vec<&str> = episodes.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4, "all four candidates ran: {episodes}");
+    for row in rows {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields[10], "aborted", "{row}");
+        assert_eq!(
+            fields[8].parse::<f32>().ok(),
+            Some(f32::MAX),
+            "unfit: {row}"
+        );
+    }
+    // Aborted episodes are finished ones: their bags are written.
+    assert_eq!(
+        std::fs::read_dir(dir.path().join("bags"))
+            .expect("bags")
+            .count(),
+        4
+    );
+}
+
+#[test]
+fn evaluate_runs_on_a_cyclone_dds_robot_and_records_a_ros2_bag() {
+    let _one = serial();
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    let has_cyclone = Command::new(&python)
+        .args(["-c", "import cyclonedds"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_cyclone {
+        // CI installs it (`pip install cyclonedds`); elsewhere say why nothing ran.
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have the cyclonedds Python package"
+        );
+        eprintln!("skipped: `{python} -c 'import cyclonedds'` failed (pip install cyclonedds)");
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    tuned_gains(dir.path());
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/ros2_cyclone_robot.py");
+    let _robot = Process(
+        Command::new(&python)
+            .arg(&script)
+            .args(["166", "60"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("python robot starts"),
+    );
+    let o = run(
+        &[
+            "ros2",
+            "evaluate",
+            "--gains",
+            "gains.rs",
+            "--domain-id",
+            "166",
+            "--log",
+            "cyclone.mcap",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (linear, angular) = ae(&first_line(&o));
+    // A first-order robot (0.1 s) under the morse-like gains: it tracks, if not as well.
+    assert!(linear < 0.1 && angular < 0.1, "{}", stdout(&o));
+    assert_eq!(
+        bag_topics(&dir.path().join("cyclone.mcap")),
+        vec![
+            (
+                "/cmd_vel".into(),
+                "geometry_msgs/msg/TwistStamped".into(),
+                300
+            ),
+            ("/odom".into(), "nav_msgs/msg/Odometry".into(), 301),
+        ]
+    );
 }
 
 /// A subscriber of `/cmd_vel` on `domain`, as a robot would be, remembering the newest

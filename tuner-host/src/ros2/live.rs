@@ -165,12 +165,17 @@ impl Robot {
         &self.topics
     }
 
-    /// The stamp of a command sent now: the robot's clock, i.e. simulated time (the last
-    /// odometry's stamp) in lockstep, wall time otherwise.
+    /// The stamp of a command sent now, in the robot's clock (which may be simulated
+    /// time, or another machine's): the last odometry's stamp, plus in real time the
+    /// time since it came. Wall time only before any odometry.
     fn stamp_now(&self) -> Time {
         match (self.settings.lockstep, self.last) {
             (true, Some((stamp, _))) => stamp,
-            _ => Time::from_nanos(link::wall_time_ns()),
+            (false, Some((stamp, at))) => {
+                let since = u64::try_from(at.elapsed().as_nanos()).unwrap_or(0);
+                Time::from_nanos(stamp.as_nanos().saturating_add(since))
+            }
+            (_, None) => Time::from_nanos(link::wall_time_ns()),
         }
     }
 
