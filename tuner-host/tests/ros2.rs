@@ -3,6 +3,12 @@
 //! (pass or fail). The tests run one at a time: the real-time ones measure timing, and two
 //! cores are not enough for two 50 Hz loops and a build.
 #![cfg(all(feature = "ros2", unix))]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
 
 use std::io::Read as _;
 use std::path::{Path, PathBuf};

@@ -6,8 +6,8 @@
 //! (and so does `ros2 robot --lockstep`). Publishing and subscribing need no spinner; the
 //! node is then absent from `ros2 node list`, its topics are not.
 
-use super::msg::{Odometry, Time, Twist, TwistStamped};
-use ros2_client::rustdds::mio::{Events, Poll, PollOpt, Ready, Token};
+use super::msg::{Time, Twist, TwistStamped};
+use ros2_client::rustdds::mio::{Poll, PollOpt, Ready, Token};
 use ros2_client::rustdds::RTPSEntity as _;
 use ros2_client::rustdds::{
     no_key, policy, DomainParticipantStatusEvent, DomainParticipantStatusListener, QosPolicies,
@@ -19,11 +19,7 @@ use ros2_client::{
 };
 use serde::de::DeserializeOwned;
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
-
-/// How often a wait looks at the stop flag (Ctrl-C), at most.
-const STOP_CHECK: Duration = Duration::from_millis(20);
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// The command message type (`--cmd-type`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -321,103 +317,11 @@ impl CommandSubscription {
         })
     }
 
-    fn register(&self, poll: &Poll, token: Token) -> std::io::Result<()> {
+    /// Registers the subscription with `poll` (edge-triggered, readable).
+    pub(super) fn register(&self, poll: &Poll, token: Token) -> std::io::Result<()> {
         match self {
             Self::Stamped(s) => poll.register(s, token, Ready::readable(), PollOpt::edge()),
             Self::Plain(s) => poll.register(s, token, Ready::readable(), PollOpt::edge()),
-        }
-    }
-}
-
-/// Blocks on one subscription until a sample arrives, a deadline passes or a stop flag is
-/// set, without spinning: DDS wakes the poll when data arrives.
-pub struct Waiter {
-    poll: Poll,
-    events: Events,
-}
-
-impl std::fmt::Debug for Waiter {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Waiter").finish_non_exhaustive()
-    }
-}
-
-/// How a wait ended.
-#[derive(Debug)]
-pub enum Wait<T> {
-    /// A sample, and when it was taken.
-    Got(T, Instant),
-    /// The deadline passed first.
-    Timeout,
-    /// The stop flag was set.
-    Interrupted,
-}
-
-impl Waiter {
-    /// A waiter on the odometry subscription `odometry`.
-    ///
-    /// # Errors
-    /// The OS poll could not be created.
-    pub fn for_odometry(odometry: &Subscription<Odometry>) -> Result<Self, String> {
-        let poll = Poll::new().map_err(|e| format!("poll: {e}"))?;
-        poll.register(odometry, Token(0), Ready::readable(), PollOpt::edge())
-            .map_err(|e| format!("poll: {e}"))?;
-        Ok(Self {
-            poll,
-            events: Events::with_capacity(4),
-        })
-    }
-
-    /// A waiter on the command subscription `commands`.
-    ///
-    /// # Errors
-    /// The OS poll could not be created.
-    pub fn for_commands(commands: &CommandSubscription) -> Result<Self, String> {
-        let poll = Poll::new().map_err(|e| format!("poll: {e}"))?;
-        commands
-            .register(&poll, Token(0))
-            .map_err(|e| format!("poll: {e}"))?;
-        Ok(Self {
-            poll,
-            events: Events::with_capacity(4),
-        })
-    }
-
-    /// Waits until `take` gives a sample (the newest of those waiting; how many older
-    /// ones were passed over is added to `skipped`), `deadline` passes or `stop` is set.
-    ///
-    /// # Errors
-    /// `take` failed.
-    pub fn wait<T>(
-        &mut self,
-        deadline: Instant,
-        stop: &AtomicBool,
-        skipped: &mut usize,
-        mut take: impl FnMut() -> Result<Option<T>, String>,
-    ) -> Result<Wait<T>, String> {
-        loop {
-            // Edge-triggered: drain everything before sleeping again.
-            let mut newest = None;
-            while let Some(sample) = take()? {
-                if newest.is_some() {
-                    *skipped += 1;
-                }
-                newest = Some(sample);
-            }
-            if let Some(sample) = newest {
-                return Ok(Wait::Got(sample, Instant::now()));
-            }
-            if stop.load(Ordering::SeqCst) {
-                return Ok(Wait::Interrupted);
-            }
-            let now = Instant::now();
-            if now >= deadline {
-                return Ok(Wait::Timeout);
-            }
-            let timeout = (deadline - now).min(STOP_CHECK);
-            self.poll
-                .poll(&mut self.events, Some(timeout))
-                .map_err(|e| format!("poll: {e}"))?;
         }
     }
 }

@@ -8,7 +8,8 @@
 //! ```
 //!
 //! - [`msg`]: the message types as serde structs in `.msg` field order;
-//! - [`link`]: the participant, the topics and their QoS, waiting with a deadline;
+//! - [`link`]: the participant, the topics and their QoS, the command writer;
+//! - [`wait`]: waiting for a sample with a deadline and a stop flag;
 //! - [`safety`]: the command's limits, the abort rule, rest;
 //! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`;
 //! - [`timing`]: latency and period jitter per episode;
@@ -24,3 +25,4 @@ pub mod msg;
 pub mod robot;
 pub mod safety;
 pub mod timing;
+pub mod wait;

@@ -9,8 +9,9 @@
 //! m/s as motor effort, a robot with no velocity loop of its own: 1.0 is full effort,
 //! about 1 m/s).
 
-use super::link::{self, CommandSubscription, CommandType, Participant, Topics, Wait, Waiter};
+use super::link::{self, CommandSubscription, CommandType, Participant, Topics};
 use super::msg::{Clock, Header, Odometry, Quaternion, Time, Twist, TwistWithCovariance};
+use super::wait::{Wait, Waiter};
 use pid_nostd::Twist as Velocity;
 use plant_model::{AnyPlant, Plant, SAMPLE_TIME_S};
 use ros2_client::Publisher;
@@ -118,11 +119,12 @@ impl Server {
     }
 }
 
+/// A command as the robot takes it: its stamp (`None` for `Twist`) and the velocity.
+type Received = (Option<Time>, Velocity<f32>);
+
 /// The next command received, as the plant's `f32`s (the f64 a sender wrote from an f32
 /// converts back exactly).
-fn take_command(
-    commands: &CommandSubscription,
-) -> Result<Option<(Option<Time>, Velocity<f32>)>, String> {
+fn take_command(commands: &CommandSubscription) -> Result<Option<Received>, String> {
     Ok(commands
         .take()?
         .map(|(stamp, t)| (stamp, Velocity::new(t.linear.x as f32, t.angular.z as f32))))

@@ -145,7 +145,10 @@ impl AbortWatch {
     /// Takes one sample; `true` once the error has stayed above the threshold long enough.
     /// A non-finite error counts as above it.
     pub fn push(&mut self, setpoint: Twist<f32>, measurement: Twist<f32>) -> bool {
-        let above = |r: f32, y: f32| !((r - y).abs() <= self.threshold);
+        let above = |r: f32, y: f32| {
+            let e = (r - y).abs();
+            e > self.threshold || e.is_nan()
+        };
         let bump = |run: usize, is_above: bool| if is_above { run + 1 } else { 0 };
         self.run = Twist::new(
             bump(self.run.linear, above(setpoint.linear, measurement.linear)),
