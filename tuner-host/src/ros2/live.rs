@@ -197,7 +197,7 @@ impl Robot {
 
     /// Waits for the first odometry and for the robot to subscribe our commands, then
     /// until the robot is at rest (in lockstep: exactly still, for at most
-    /// [`LOCKSTEP_SETTLE_PERIODS`]), publishing a zero command for each odometry message
+    /// 5 s of simulated time), publishing a zero command for each odometry message
     /// meanwhile. Returns the odometry at rest.
     ///
     /// # Errors

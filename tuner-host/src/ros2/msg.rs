@@ -1,7 +1,7 @@
 //! The ROS 2 messages the tuner speaks, as serde structs whose fields follow the `.msg`
 //! files in order: CDR has no field names, so the order *is* the wire format.
 //!
-//! [`DEFINITIONS`] holds the `.msg` texts in the `ros2msg` layout of a rosbag2 MCAP
+//! [`definitions`] holds the `.msg` texts in the `ros2msg` layout of a rosbag2 MCAP
 //! schema (the type's own definition, then each dependency after a `MSG:` separator).
 
 use serde::de::{Error as _, SeqAccess, Visitor};

@@ -3,7 +3,7 @@
 //! advances one period per command and publishes `/clock` (`rosgraph_msgs/msg/Clock`).
 //!
 //! A ROS robot takes velocity commands. For `morse-like` the command is MORSE's actuator
-//! command itself ([`MorseLike::step_velocity_command`]): the accumulation the offline
+//! command itself ([`plant_model::MorseLike::step_velocity_command`]): the accumulation the offline
 //! plant does inside is done by the sender, so a lockstep episode is the offline one. For
 //! `husky` and `fopdt` the command is the plant's input as it is (for `husky` that reads
 //! m/s as motor effort, a robot with no velocity loop of its own: 1.0 is full effort,
