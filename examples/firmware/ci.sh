@@ -18,7 +18,13 @@ export CARGO_TERM_COLOR=never
 step() { printf '\n--- firmware: %s\n' "$*"; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-tuner="$root/target/release/tuner-host"
+# Where cargo puts the builds of the workspace whose manifest is $1 (CARGO_TARGET_DIR, a
+# config file, or its target/): cargo says, so no path is assumed.
+target_dir() {
+    cargo metadata --format-version 1 --no-deps --manifest-path "$1" |
+        sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p'
+}
+tuner="$(target_dir "$root/Cargo.toml")/release/tuner-host"
 
 step "tuner-host (release)"
 (cd "$root" && cargo build --release -p tuner-host)
@@ -46,6 +52,8 @@ evaluate() {
 }
 
 step "Cortex-M4F (f32) under QEMU mps2-an386 = tuner-host evaluate"
+# Build first: the timeout is for QEMU (a firmware that never exits), not for compiling.
+(cd "$fw" && cargo build --release --locked --bin firmware)
 (cd "$fw" && timeout 300 cargo run --release --locked --bin firmware) >"$tmp/m4.txt"
 evaluate "$fw/gains.rs" >"$tmp/host-f32.txt"
 cat "$tmp/m4.txt"
@@ -53,6 +61,7 @@ diff "$tmp/host-f32.txt" "$tmp/m4.txt"
 echo "= tuner-host evaluate --gains examples/firmware/gains.rs, byte for byte"
 
 step "Cortex-M0 (I16F16) under QEMU microbit = tuner-host evaluate"
+(cd "$fw" && cargo build --release --locked --target thumbv6m-none-eabi --bin firmware)
 (cd "$fw" && timeout 300 cargo run --release --locked --target thumbv6m-none-eabi --bin firmware) >"$tmp/m0.txt"
 evaluate "$fw/gains_q16.rs" >"$tmp/host-i16f16.txt"
 cat "$tmp/m0.txt"

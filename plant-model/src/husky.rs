@@ -75,6 +75,7 @@
 //! Gaussian noise on top.
 
 use crate::delay::DelayLine;
+use crate::lanes::F32s;
 use crate::noise::NoiseSource;
 use crate::{HuskyParams, Plant, PlantError, SAMPLE_TIME_S};
 use pid_nostd::Twist;
@@ -192,79 +193,89 @@ impl Coefficients {
 }
 
 /// A velocity after a Coulomb impulse `loss`: stuck at 0 when the impulse can stop it.
-#[inline]
-fn coulomb(velocity: f32, loss: f32) -> f32 {
-    if libm::fabsf(velocity) <= loss {
-        0.0
-    } else {
-        velocity - libm::copysignf(loss, velocity)
-    }
+#[inline(always)]
+fn coulomb<const L: usize>(velocity: F32s<L>, loss: F32s<L>) -> F32s<L> {
+    let slides = velocity - velocity.sign_onto(loss);
+    velocity.abs().le(loss).select(F32s::splat(0.0), slides)
 }
 
 /// -1, 0 or 1.
-#[inline]
-fn sign(x: f32) -> f32 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+#[inline(always)]
+fn sign<const L: usize>(x: F32s<L>) -> F32s<L> {
+    let zero = F32s::splat(0.0);
+    let positive = x.gt(zero).select(F32s::splat(1.0), zero);
+    x.lt(zero).select(F32s::splat(-1.0), positive)
 }
 
 /// One side's part of the lateral law, given the wheels' sideways speed `vy = |ω|·L/2`,
 /// the side's rolling speed `vs` and the body's forward speed `fwd`: `(coulomb, viscous)`
 /// with `f = vy / sqrt(vy² + t0²·vs²)`, `e = clamp(t0²·vs·fwd / (vy² + t0²·vs²), 0, 1)`
 /// (the elasticity `d ln f / d ln |ω|` at fixed `fwd`), `coulomb = f·(1 − e)` and
-/// `viscous = f·e / |ω| = e·(L/2) / sqrt(vy² + t0²·vs²)`, s/m·m = s.
-fn lateral_side(c: &Coefficients, vy: f32, vs: f32, fwd: f32) -> (f32, f32) {
+/// `viscous = f·e / |ω| = e·(L/2) / sqrt(vy² + t0²·vs²)`, s/m·m = s; both 0 when
+/// `vy² + t0²·vs² <= 0` (computed anyway and dropped: no branch, so the lanes vectorise).
+#[inline(always)]
+fn lateral_side<const L: usize>(
+    c: &Coefficients,
+    vy: F32s<L>,
+    vs: F32s<L>,
+    fwd: F32s<L>,
+) -> (F32s<L>, F32s<L>) {
     let d2 = vy * vy + c.slip_ref_sq * (vs * vs);
-    if d2 <= 0.0 {
-        return (0.0, 0.0);
-    }
-    let inv = 1.0 / libm::sqrtf(d2);
+    let inv = d2.sqrt().recip();
     let e = (c.slip_ref_sq * (vs * fwd) * (inv * inv)).clamp(0.0, 1.0);
-    (vy * inv * (1.0 - e), c.half_wheelbase * inv * e)
+    let still = d2.le(F32s::splat(0.0));
+    let zero = F32s::splat(0.0);
+    (
+        still.select(zero, vy * inv * (1.0 - e)),
+        still.select(zero, c.half_wheelbase * inv * e),
+    )
 }
 
 /// The slip-dependent coefficients, held over `schedule_every` substeps (module docs).
-struct Schedule {
+#[derive(Clone, Copy)]
+struct Schedule<const L: usize> {
     /// Velocity loss per substep (times `linear_decay`) of the rolling friction on `v`.
-    linear_loss: f32,
+    linear_loss: F32s<L>,
     /// Yaw-rate loss per substep of the Coulomb-like friction on `ω`: rolling plus the
     /// Coulomb part of the lateral law.
-    angular_loss: f32,
+    angular_loss: F32s<L>,
     /// `1 / (1 + h·b·B²/(2J) + h·c_v/J)`: back-EMF and the lateral law's viscous part.
-    angular_factor: f32,
+    angular_factor: F32s<L>,
 }
 
-impl Schedule {
+impl<const L: usize> Schedule<L> {
     /// The coefficients at the state `(v, w)`, or, from rest, at the state the pushes give
     /// after one substep (the direction the robot starts in).
-    fn new(c: &Coefficients, v: f32, w: f32, linear_push: f32, angular_push: f32) -> Self {
-        let (v, w) = if v == 0.0 && w == 0.0 {
-            (linear_push * c.linear_decay, angular_push * c.angular_decay)
-        } else {
-            (v, w)
-        };
+    #[inline(always)]
+    fn new(c: &Coefficients, v: F32s<L>, w: F32s<L>, pushes: &Pushes<L>) -> Self {
+        let zero = F32s::splat(0.0);
+        let rest = v.eq(zero).and(w.eq(zero));
+        let v = rest.select(pushes.linear * c.linear_decay, v);
+        let w = rest.select(pushes.angular * c.angular_decay, w);
         let spin = w * c.half_track;
         let (left, right) = (v - spin, v + spin);
         // Rolling friction, Fc/2 on each side against that side's speed: on `v` when both
         // sides roll the same way, on `ω` when they roll opposite ways.
         let (sign_left, sign_right) = (sign(left), sign(right));
-        let same = 0.5 * libm::fabsf(sign_left + sign_right);
-        let opposite = 0.5 * libm::fabsf(sign_right - sign_left);
-        let vy = libm::fabsf(w) * c.half_wheelbase;
+        let same = 0.5 * (sign_left + sign_right).abs();
+        let opposite = 0.5 * (sign_right - sign_left).abs();
+        let vy = w.abs() * c.half_wheelbase;
         let (coulomb_left, viscous_left) = lateral_side(c, vy, left, v);
         let (coulomb_right, viscous_right) = lateral_side(c, vy, right, v);
         let k = 0.5 * c.lateral_friction;
         Self {
             linear_loss: c.linear_friction * same,
             angular_loss: c.angular_friction * opposite + k * (coulomb_left + coulomb_right),
-            angular_factor: 1.0 / (c.angular_inv_decay + k * (viscous_left + viscous_right)),
+            angular_factor: (F32s::splat(c.angular_inv_decay) + k * (viscous_left + viscous_right))
+                .recip(),
         }
     }
+}
+
+/// The velocity change per substep the held efforts drive, per lane.
+struct Pushes<const L: usize> {
+    linear: F32s<L>,
+    angular: F32s<L>,
 }
 
 /// `x` limited to [-1, 1]; NaN becomes 0 (a broken command must not drive the motors).
@@ -308,6 +319,7 @@ impl Husky {
     }
 
     /// The efforts a channel pair maps to, left and right, as the motor drivers see them.
+    #[inline]
     pub fn side_efforts(command: Twist<f32>) -> (f32, f32) {
         (
             effort(effort(command.linear) - effort(command.angular)),
@@ -316,39 +328,12 @@ impl Husky {
     }
 }
 
-impl Plant for Husky {
-    fn reset(&mut self) {
-        self.linear_m_s = 0.0;
-        self.angular_rad_s = 0.0;
-        self.residue_left = 0.0;
-        self.residue_right = 0.0;
-        self.delay.reset();
-        self.noise.reset();
-    }
-
-    fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
+impl Husky {
+    /// The end of a sample for this plant: velocities `v`, `w` and the sides' travel in
+    /// the period, to encoder counts, the velocity estimate, noise and delay.
+    #[inline]
+    fn measure(&mut self, v: f32, w: f32, travel_left: f32, travel_right: f32) -> Twist<f32> {
         let c = &self.c;
-        let (left, right) = Self::side_efforts(command);
-        let linear_push = c.linear_drive * (left + right);
-        let angular_push = c.angular_drive * (right - left);
-        let mut v = self.linear_m_s;
-        let mut w = self.angular_rad_s;
-        let mut travel_left = 0.0_f32;
-        let mut travel_right = 0.0_f32;
-        let mut schedule = Schedule::new(c, v, w, linear_push, angular_push);
-        let mut held = c.schedule_every;
-        for _ in 0..c.substeps {
-            if held == 0 {
-                schedule = Schedule::new(c, v, w, linear_push, angular_push);
-                held = c.schedule_every;
-            }
-            held -= 1;
-            v = coulomb((v + linear_push) * c.linear_decay, schedule.linear_loss);
-            w = coulomb(w + angular_push, schedule.angular_loss) * schedule.angular_factor;
-            let spin = w * c.half_track;
-            travel_left += (v - spin) * c.h;
-            travel_right += (v + spin) * c.h;
-        }
         self.linear_m_s = v;
         self.angular_rad_s = w;
 
@@ -366,5 +351,101 @@ impl Plant for Husky {
         );
         let estimate = self.noise.apply(estimate);
         self.delay.push(estimate)
+    }
+}
+
+/// The substeps of one sample for `L` plants with the same coefficients `c`, lane by lane
+/// the very operations of one plant, on all lanes at once (see [`F32s`]). `v`, `w` go in
+/// as the state at the start of the sample and come out at its end; returns each lane's
+/// travel of the left and right sides.
+#[inline(always)]
+fn substeps<const L: usize>(
+    c: &Coefficients,
+    v: &mut F32s<L>,
+    w: &mut F32s<L>,
+    pushes: &Pushes<L>,
+) -> (F32s<L>, F32s<L>) {
+    let mut travel_left = F32s::splat(0.0);
+    let mut travel_right = F32s::splat(0.0);
+    let mut schedule = Schedule::new(c, *v, *w, pushes);
+    let mut held = c.schedule_every;
+    for _ in 0..c.substeps {
+        if held == 0 {
+            schedule = Schedule::new(c, *v, *w, pushes);
+            held = c.schedule_every;
+        }
+        held -= 1;
+        *v = coulomb((*v + pushes.linear) * c.linear_decay, schedule.linear_loss);
+        *w = coulomb(*w + pushes.angular, schedule.angular_loss) * schedule.angular_factor;
+        let spin = *w * c.half_track;
+        travel_left = travel_left + (*v - spin) * c.h;
+        travel_right = travel_right + (*v + spin) * c.h;
+    }
+    (travel_left, travel_right)
+}
+
+impl Plant for Husky {
+    fn reset(&mut self) {
+        self.linear_m_s = 0.0;
+        self.angular_rad_s = 0.0;
+        self.residue_left = 0.0;
+        self.residue_right = 0.0;
+        self.delay.reset();
+        self.noise.reset();
+    }
+
+    fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
+        let mut out = [Twist::new(0.0, 0.0)];
+        Self::step_lanes(core::array::from_mut(self), &[command], &[true], &mut out);
+        let [y] = out;
+        y
+    }
+
+    /// The lanes' substeps interleaved (see `substeps`) when they share their
+    /// coefficients, as a tuner's lanes do; lane by lane otherwise.
+    fn step_lanes<const L: usize>(
+        plants: &mut [Self; L],
+        commands: &[Twist<f32>; L],
+        active: &[bool; L],
+        out: &mut [Twist<f32>; L],
+    ) {
+        let Some(first) = plants.first() else {
+            return;
+        };
+        let c = first.c;
+        if L > 1 && plants.iter().any(|p| p.c != c) {
+            for (((plant, command), on), y) in plants.iter_mut().zip(commands).zip(active).zip(out)
+            {
+                let mut one = [*y];
+                Self::step_lanes(core::array::from_mut(plant), &[*command], &[*on], &mut one);
+                let [one] = one;
+                *y = one;
+            }
+            return;
+        }
+        let mut pushes = Pushes::<L> {
+            linear: F32s::splat(0.0),
+            angular: F32s::splat(0.0),
+        };
+        let lanes = pushes.linear.0.iter_mut().zip(pushes.angular.0.iter_mut());
+        for (command, (linear, angular)) in commands.iter().zip(lanes) {
+            let (left, right) = Self::side_efforts(*command);
+            *linear = c.linear_drive * (left + right);
+            *angular = c.angular_drive * (right - left);
+        }
+        let mut v = F32s::<L>::splat(0.0);
+        let mut w = F32s::<L>::splat(0.0);
+        for ((plant, v), w) in plants.iter().zip(&mut v.0).zip(&mut w.0) {
+            (*v, *w) = (plant.linear_m_s, plant.angular_rad_s);
+        }
+        let (travel_left, travel_right) = substeps(&c, &mut v, &mut w, &pushes);
+        let (v, w, travel_left, travel_right) = (v.0, w.0, travel_left.0, travel_right.0);
+        let lanes = plants.iter_mut().zip(active).zip(out);
+        let ends = v.iter().zip(&w).zip(travel_left.iter().zip(&travel_right));
+        for (((plant, &on), y), ((&v, &w), (&tl, &tr))) in lanes.zip(ends) {
+            if on {
+                *y = plant.measure(v, w, tl, tr);
+            }
+        }
     }
 }

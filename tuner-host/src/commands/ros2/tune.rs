@@ -74,6 +74,9 @@ pub struct TuneArgs {
     /// No progress bar and no tables on stdout.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Make any warning of the verdict on the winner an error (exit 1, no gains file).
+    #[arg(long)]
+    pub strict: bool,
     /// Where the robot is.
     #[command(flatten)]
     pub graph: GraphArgs,
@@ -262,6 +265,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         emit: args.emit.clone(),
         plot: args.plot,
         quiet: args.quiet,
+        strict: args.strict,
     };
     let started = Instant::now();
     let outcome = offline::command_with(
