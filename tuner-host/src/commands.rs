@@ -1,5 +1,6 @@
 //! The subcommands, one file each, its options (clap `Args`) beside the code that runs
-//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`]. Each returns an
+//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], and
+//! with feature `ros2`, `ros2` (`robot`, `evaluate`, `tune` on a live robot). Each returns an
 //! exit code or a [`crate::failure::Failure`]; [`crate::cli`] dispatches to them.
 //!
 //! A new subcommand is one file here and one variant of [`crate::cli::Command`].
@@ -7,4 +8,6 @@
 pub mod compare;
 pub mod evaluate;
 pub mod plant;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod tune;
