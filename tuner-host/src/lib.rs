@@ -19,10 +19,14 @@
 //! - [`verdict`]: what a user should doubt in that winner (SPEC §9): warnings and notes;
 //! - [`outputs`]: the run's files, the emitted gains file, figures and `report.md`, all
 //!   written atomically (a new output file goes here);
+//! - [`identify`]: from a robot's log (CSV or ROS 2 bag) to a fitted plant model
+//!   (`fopdt`, `sopdt`, `husky`), SPEC §7;
 //! - [`commands`]: one file per subcommand, options beside the code (a new subcommand
 //!   goes here);
 //! - [`cli`]: parsing and dispatch, errors to one line and an exit code;
-//! - [`failure`]: the error type and stdout helper, depending on nothing else here.
+//! - [`failure`]: the error type and stdout helper, depending on nothing else here;
+//! - `ros2` (feature `ros2`): the live loop on a ROS 2 robot over DDS, the robot server,
+//!   ROS 2 bags (`tuner-host ros2 ...`, SPEC §8).
 
 pub mod genome;
 
@@ -36,7 +40,12 @@ pub mod verdict;
 
 pub mod outputs;
 
+pub mod identify;
+
 pub mod commands;
+
+#[cfg(feature = "ros2")]
+pub mod ros2;
 
 pub mod cli;
 
