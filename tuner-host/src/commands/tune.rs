@@ -1,6 +1,8 @@
 //! Tuning (`tuner-host` without a subcommand): the paper's experiment presets, the flags
 //! that override them, the run, and its outputs.
 
+mod setup;
+
 use crate::evaluation::objective::ObjectiveArgs;
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
@@ -14,6 +16,7 @@ use crate::verdict;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plant_model::Route;
+use setup::{baseline_command, preset, progress_bar};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -91,40 +94,6 @@ pub struct TuneArgs {
     /// output directory is still written, its `report.md` saying why).
     #[arg(long)]
     pub strict: bool,
-}
-
-/// The command that runs the SIMC baseline on the same plant and scalar as `args`.
-fn baseline_command(args: &TuneArgs) -> String {
-    let mut command = format!("tuner-host --algorithm simc --plant {}", args.plant.name());
-    if let Some(config) = &args.plant_config {
-        command.push_str(&format!(" --plant-config {}", config.display()));
-    }
-    if args.scalar != ScalarKind::F32 {
-        command.push_str(&format!(" --scalar {}", args.scalar.name()));
-    }
-    command
-}
-
-/// The paper's presets: (mutation, population), 100 generations.
-fn preset(experiment: u8) -> (Mutation, u32) {
-    match experiment {
-        1 => (Mutation::Additive, 10),
-        2 => (Mutation::Scaled, 10),
-        _ => (Mutation::Scaled, 20),
-    }
-}
-
-fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
-    if quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} generation {pos}/{len} emitted now: AE train {msg} [{elapsed_precise}]",
-    ) {
-        bar.set_style(style);
-    }
-    bar
 }
 
 /// Runs a tuning run and writes its outputs; the exit code (0, or 130 when interrupted).
