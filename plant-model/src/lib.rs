@@ -42,6 +42,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod conditions;
 pub mod controller_setup;
 mod delay;
 mod episode;
@@ -59,6 +60,7 @@ pub use episode::{
     run_episode, run_episode_carry_over, run_episode_observed, EpisodeReport, Observer, Sample,
     DIVERGED_ERROR, DIVERGENCE_LIMIT,
 };
+pub use conditions::{ConditionBounds, Conditions, Terrain};
 pub use error::PlantError;
 pub use fopdt::{Fopdt, FopdtParams};
 pub use husky::Husky;
