@@ -9,6 +9,8 @@
 //! - [`ga`], [`pso`], [`random`]: the paper's comparators and the honest floor;
 //! - [`classical`]: relay + Ziegler–Nichols and step test + SIMC, from plant experiments;
 //! - [`ep_plus`]: the project's EP (log-space, self-adaptive, (μ+λ), restarts);
+//! - [`warm_start`]: `--init simc`, a first generation drawn around a model-based rule's
+//!   gains;
 //! - [`algorithm`]: `--algorithm`, building any of them behind one interface.
 //!
 //! A new search is one file here implementing [`Optimizer`], and one arm in [`algorithm`].
@@ -23,8 +25,10 @@ pub mod optimizer;
 pub mod pso;
 pub mod random;
 pub mod space;
+pub mod warm_start;
 
 pub use algorithm::Algorithm;
 pub use driver::{search, Generation, Limits, SearchOutcome};
 pub use optimizer::{Optimizer, TunerRng};
 pub use space::SearchBox;
+pub use warm_start::{Init, WarmStart};

@@ -57,7 +57,9 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
     let mut lines = one.lines();
     assert_eq!(
         lines.next(),
-        Some("algorithm,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,wall_s")
+        Some("algorithm,init,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,\
+              train_ae_after_25,train_ae_after_50,train_ae_after_100,train_ae_after_200,\
+              train_ae_after_400,train_ae_after_1000,train_ae_after_2000,wall_s")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 7 * 2);
@@ -71,8 +73,11 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
         "ep-plus",
     ];
     for (i, row) in rows.iter().enumerate() {
-        assert_eq!(row.len(), 8);
+        assert_eq!(row.len(), 16);
         assert_eq!(row[0], names[i / 2]);
+        let takes_init = matches!(row[0], "ga" | "pso" | "ep-plus");
+        assert_eq!(row[1], if takes_init { "uniform" } else { "" });
+        let row = &row[1..]; // the columns after `init` as they were before it
         assert_eq!(row[1], ["1", "2"][i % 2]);
         let expected = if matches!(row[0], "ziegler-nichols" | "simc") {
             "3"

@@ -2,11 +2,21 @@
 //! budget, on the same objective, scored the same way.
 //!
 //! `DIR/compare.csv` has one row per algorithm and seed:
-//! `algorithm,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,wall_s`.
-//! Every column but `wall_s` (a timing) is deterministic: the same command gives the same
-//! values for any `--threads`. `DIR/compare.md` has the median and interquartile range per
-//! algorithm of the test AE (linear + angular, the test route is never trained on) and of
-//! the AE on the test route over [`UNSEEN_VARIANTS`] plant variants no run trained on.
+//! `algorithm,init,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,`
+//! (`init`: `uniform` or `simc` for the searches that take `--init`, empty for the
+//! others), then `train_ae_after_N` for N in [`anytime::ANYTIME_BUDGETS`] (25, 50, 100, 200, 400,
+//! 1000, 2000: the best training score, linear + angular, among the genomes evaluated
+//! within the run's first N evaluations, the optimizer's own plant experiments counted
+//! first; empty for an N beyond `--budget`; with the default objective it is the train
+//! AE), then `wall_s`. Every column but `wall_s` (a timing) is deterministic: the same
+//! command gives the same values for any `--threads`. `DIR/compare.md` has the median and
+//! interquartile range per algorithm of the test AE (linear + angular, the test route is
+//! never trained on) and of the AE on the test route over [`UNSEEN_VARIANTS`] plant
+//! variants no run trained on, the anytime table (median over seeds of each
+//! `train_ae_after_N`) and the seeds that fail. `--plot` adds `compare.svg` and
+//! `convergence.svg`.
+
+pub mod anytime;
 
 use crate::evaluation::objective::{self, ObjectiveArgs};
 use crate::evaluation::plants::{self, PlantName};
@@ -15,7 +25,7 @@ use crate::failure::{print_stdout, Failure};
 use crate::outputs::atomic as output;
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
-use crate::search::{Algorithm, Limits, SearchBox};
+use crate::search::{Algorithm, Init, Limits, SearchBox};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -25,14 +35,22 @@ use std::time::Instant;
 pub const UNSEEN_VARIANTS: usize = 16;
 
 /// Columns of `compare.csv`.
-pub const COMPARE_HEADER: [&str; 8] = [
+pub const COMPARE_HEADER: [&str; 16] = [
     "algorithm",
+    "init",
     "seed",
     "evaluations",
     "ae_train_linear",
     "ae_train_angular",
     "ae_test_linear",
     "ae_test_angular",
+    "train_ae_after_25",
+    "train_ae_after_50",
+    "train_ae_after_100",
+    "train_ae_after_200",
+    "train_ae_after_400",
+    "train_ae_after_1000",
+    "train_ae_after_2000",
     "wall_s",
 ];
 
@@ -56,6 +74,10 @@ pub struct CompareArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// First generation of ep-plus, ga and pso (the others ignore it): `uniform`, or
+    /// `simc`, around the SIMC gains of a step test (3 evaluations of the budget).
+    #[arg(long, value_enum, value_name = "INIT")]
+    pub init: Option<Init>,
     /// Training objective, the same for every algorithm.
     #[command(flatten)]
     pub objective: ObjectiveArgs,
@@ -65,7 +87,9 @@ pub struct CompareArgs {
     /// Do not print the table.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Also draw `compare.svg`: per-algorithm box plots of the test AE.
+    /// Also draw `compare.svg` (per-algorithm box plots of the test AE) and
+    /// `convergence.svg` (median and interquartile band of the best train AE against
+    /// evaluations, per algorithm).
     #[arg(long)]
     pub plot: bool,
 }
@@ -75,6 +99,10 @@ pub struct CompareArgs {
 pub struct CompareRow {
     /// Algorithm.
     pub algorithm: Algorithm,
+    /// How its first generation was drawn (`None`: the algorithm has no `--init`).
+    pub init: Option<Init>,
+    /// Its name in tables: the algorithm's, with ` (init simc)` when warm-started.
+    pub label: String,
     /// Seed.
     pub seed: u64,
     /// Evaluations spent.
@@ -85,6 +113,8 @@ pub struct CompareRow {
     pub ae_test: (f32, f32),
     /// Mean AE on the test route over the unseen variants (NaN without variants).
     pub unseen: (f32, f32),
+    /// Best training score after each evaluation ([`anytime::progress`]).
+    pub progress: Vec<f32>,
     /// Wall time of the run, s.
     pub wall_s: f64,
 }
@@ -107,6 +137,15 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
     let stop = AtomicBool::new(false);
     let mut rows = Vec::new();
     for algorithm in Algorithm::ALL {
+        let init = match args.init {
+            Some(init) if algorithm.takes_init() => init,
+            _ => algorithm.default_init(),
+        };
+        let label = if init == Init::Uniform {
+            algorithm.name().to_string()
+        } else {
+            format!("{} (init {})", algorithm.name(), init.name())
+        };
         for seed in 1..=args.seeds {
             let started = Instant::now();
             let mut objective = args.objective.build(&plant, scalar)?;
@@ -125,7 +164,7 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
             };
             let nan = (f32::NAN, f32::NAN);
             let result = algorithm
-                .build(ep, SearchBox::default(), &plant)
+                .build_with(ep, SearchBox::default(), &plant, init)
                 .ok()
                 .and_then(|mut optimizer| {
                     run::run_with(
@@ -141,7 +180,15 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
             let row = match result {
                 Some(r) => CompareRow {
                     algorithm,
+                    init: algorithm.takes_init().then_some(init),
+                    label: label.clone(),
                     seed,
+                    progress: anytime::progress(
+                        &r.history,
+                        r.evaluations.saturating_sub(
+                            r.history.iter().map(|g| g.individuals.len()).sum::<usize>(),
+                        ),
+                    ),
                     evaluations: r.evaluations,
                     ae_train: (r.ae_train.linear, r.ae_train.angular),
                     ae_test: (r.ae_test.linear, r.ae_test.angular),
@@ -156,7 +203,10 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
                 },
                 None => CompareRow {
                     algorithm,
+                    init: algorithm.takes_init().then_some(init),
+                    label: label.clone(),
                     seed,
+                    progress: Vec::new(),
                     evaluations: 0,
                     ae_train: nan,
                     ae_test: nan,
@@ -184,6 +234,7 @@ pub fn quantile(values: &[f64], q: f64) -> f64 {
     a + frac * (b - a)
 }
 
+/// Linear + angular, in `f64`.
 fn sum(pair: (f32, f32)) -> f64 {
     f64::from(pair.0) + f64::from(pair.1)
 }
@@ -217,7 +268,7 @@ pub fn markdown(rows: &[CompareRow], plant: &str, budget: u64, seeds: u64) -> St
         };
         md.push_str(&format!(
             "| {} | {:.0} | {} | {} | {} | {} | {} |\n",
-            algorithm.name(),
+            mine.first().map_or("", |r| r.label.as_str()),
             quantile(&evals, 0.5),
             cell(quantile(&test, 0.5)),
             cell(iqr(&test)),
@@ -239,30 +290,52 @@ pub fn markdown(rows: &[CompareRow], plant: &str, budget: u64, seeds: u64) -> St
         lowest(|m| m.1),
         lowest(|m| m.2)
     ));
+    md.push_str(&anytime::failing_seeds_line(rows));
+    md.push_str(&anytime::markdown_table(
+        rows,
+        usize::try_from(budget).unwrap_or(usize::MAX),
+    ));
     md
 }
 
-/// Writes `compare.csv` and `compare.md` into `dir`.
+/// Writes `compare.csv` and `compare.md` into `dir`; `budget` is the comparison's
+/// evaluation budget (anytime columns beyond it are empty).
 ///
 /// # Errors
 /// The first file that could not be written.
-pub fn write(dir: &Path, rows: &[CompareRow], md: &str) -> Result<(), output::OutputError> {
+pub fn write(
+    dir: &Path,
+    rows: &[CompareRow],
+    md: &str,
+    budget: u64,
+) -> Result<(), output::OutputError> {
     output::create_dir(dir)?;
     let f = |v: f32| format!("{v:?}");
+    let budget = usize::try_from(budget).unwrap_or(usize::MAX);
     output::write_csv(
         &dir.join("compare.csv"),
         &COMPARE_HEADER,
         rows.iter().map(|r| {
-            [
+            let mut cells = vec![
                 r.algorithm.name().to_string(),
+                r.init.map_or(String::new(), |i| i.name().to_string()),
                 r.seed.to_string(),
                 r.evaluations.to_string(),
                 f(r.ae_train.0),
                 f(r.ae_train.1),
                 f(r.ae_test.0),
                 f(r.ae_test.1),
-                format!("{:.3}", r.wall_s),
-            ]
+            ];
+            cells.extend(anytime::ANYTIME_BUDGETS.iter().map(|&b| {
+                let v = anytime::best_after(r, b, budget);
+                if v.is_finite() {
+                    f(v)
+                } else {
+                    String::new()
+                }
+            }));
+            cells.push(format!("{:.3}", r.wall_s));
+            cells
         }),
     )?;
     output::write_text(&dir.join("compare.md"), md)
@@ -286,13 +359,17 @@ pub fn command(args: &CompareArgs) -> Result<u8, Failure> {
     let started = Instant::now();
     let rows = pool.install(|| compare_runs(args))?;
     let md = markdown(&rows, args.plant.name(), args.budget, args.seeds);
-    write(&args.out, &rows, &md).map_err(Failure::new)?;
+    write(&args.out, &rows, &md, args.budget).map_err(Failure::new)?;
     if args.plot {
         let test_ae: Vec<(String, f32)> = rows
             .iter()
             .map(|r| (r.algorithm.name().to_string(), r.ae_test.0 + r.ae_test.1))
             .collect();
         crate::outputs::plot::compare_svg(&args.out.join("compare.svg"), &test_ae)
+            .map_err(Failure::new)?;
+        let budget = usize::try_from(args.budget).unwrap_or(usize::MAX);
+        let (curves, markers) = anytime::convergence(&rows, budget);
+        crate::outputs::plot::convergence_svg(&args.out.join("convergence.svg"), &curves, &markers)
             .map_err(Failure::new)?;
     }
     if !args.quiet {

@@ -9,7 +9,7 @@ use crate::outputs::atomic as output;
 use crate::outputs::{report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
-use crate::search::{Algorithm, Limits, SearchBox};
+use crate::search::{Algorithm, Init, Limits, SearchBox};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plant_model::Route;
@@ -36,6 +36,11 @@ pub struct TuneArgs {
     /// limit), 2000 for the others (experiment 3's 100 × 20).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub budget: Option<u64>,
+    /// First generation of ep-plus, ga and pso: `uniform` in the search box, or `simc`:
+    /// around the SIMC gains of a step test on the plant (its 3 evaluations count against
+    /// the budget). Default: uniform.
+    #[arg(long, value_enum, value_name = "INIT")]
+    pub init: Option<Init>,
     /// Training objective (reported AEs are always the paper's, nominal plant, from rest).
     #[command(flatten)]
     pub objective: ObjectiveArgs,
@@ -122,6 +127,13 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             algorithm.name()
         )));
     }
+    if args.init.is_some() && !algorithm.takes_init() {
+        return Err(Failure::usage(format!(
+            "--init applies to --algorithm ep-plus, ga and pso, not {}",
+            algorithm.name()
+        )));
+    }
+    let init = args.init.unwrap_or(algorithm.default_init());
     if args.carry_over && !args.objective.is_paper() {
         return Err(Failure::usage(
             "--carry-over works with the paper's objective only (--fitness ae, no --robust, --route-set train)",
@@ -198,6 +210,10 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         if let Some(b) = budget {
             description.push_str(&format!(" budget={b}"));
         }
+        // Named only when not uniform, so files from before `--init` stay byte-equal.
+        if init != Init::Uniform {
+            description.push_str(&format!(" init={}", init.name()));
+        }
     }
     let population = if is_ep {
         population
@@ -244,7 +260,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         args.objective.build(&plant, args.scalar)?
     };
     let mut optimizer = algorithm
-        .build(ep_settings, SearchBox::default(), &plant)
+        .build_with(ep_settings, SearchBox::default(), &plant, init)
         .map_err(Failure::new)?;
     let limits = Limits {
         generations,

@@ -12,7 +12,7 @@ use crate::failure::Failure;
 use crate::genome::{Fitness, Genome};
 use pid_nostd::DualPidConfig;
 use plant_model::{AnyPlant, ChannelMetrics, DynamicRouteConfig, Husky, Route, SensorNoise};
-use plant_model::{EpisodeReport, VariantBounds};
+use plant_model::{ConditionBounds, Conditions, EpisodeReport};
 use rayon::prelude::*;
 
 /// Seeds of the training variants are `TRAIN_VARIANT_SEED + i`, those of the unseen
@@ -80,9 +80,8 @@ pub struct ObjectiveArgs {
     /// Per-channel training score.
     #[arg(long, value_enum, default_value_t = FitnessKind::Ae)]
     pub fitness: FitnessKind,
-    /// Train on K seeded Husky variants (mass ±20 %, friction ±30 %, motor constant ±10 %,
-    /// 0–2 samples of extra delay, sensor noise), the same K for every individual; 0: the
-    /// nominal plant.
+    /// Train on K seeded Husky variants (payload 0–75 kg, concrete/gravel/grass, battery
+    /// 22–29 V, sensor noise), the same K for every individual; 0: the nominal plant.
     #[arg(long, value_name = "K", default_value_t = 0,
           value_parser = clap::value_parser!(u32).range(0..=1000))]
     pub robust: u32,
@@ -185,15 +184,16 @@ impl RouteSet {
     }
 }
 
-/// The Husky variant with seed `seed`: [`plant_model::HuskyParams::variant`] within the
-/// default bounds (mass ±20 %, friction ±30 %, motor constant ±10 %, 0–2 samples of extra
-/// delay) plus [`VARIANT_NOISE`] seeded with `seed`. `None` for another preset (they
+/// The Husky variant with seed `seed`: the nominal parameters under the operating
+/// [`Conditions`] of that seed (payload 0–75 kg with its yaw inertia, a terrain's rolling
+/// resistance and lateral friction, battery 22–29 V; sources on [`plant_model::conditions`])
+/// plus [`VARIANT_NOISE`] seeded with `seed`. `None` for another preset (they
 /// have no physical parameters to perturb) or if the variant fails validation.
 pub fn variant(nominal: &AnyPlant, seed: u64) -> Option<AnyPlant> {
     let AnyPlant::Husky(husky) = nominal else {
         return None;
     };
-    let mut params = husky.params().variant(seed, &VariantBounds::default());
+    let mut params = Conditions::sample(seed, &ConditionBounds::default()).apply(husky.params());
     params.noise = SensorNoise::new(VARIANT_NOISE.0, VARIANT_NOISE.1, seed);
     Husky::new(params).ok().map(AnyPlant::Husky)
 }

@@ -5,7 +5,9 @@
 //!   min–median–max;
 //! - `step.svg`: desired against measured velocity on the train and test routes, the
 //!   command on a second axis, rise time, overshoot and steady-state error marked;
-//! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`).
+//! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`);
+//! - `convergence.svg`: the best train AE against evaluations per algorithm, median and
+//!   interquartile band over seeds, classical rules as markers (`tuner-host compare`).
 //!
 //! Every figure is rendered into a string with plotters' SVG backend and written
 //! atomically. Text is measured with the DejaVu Sans the crate carries (registered with
@@ -17,10 +19,14 @@
 mod axis;
 mod canvas;
 mod compare;
+mod convergence;
 mod generations;
 mod step;
 
 pub use compare::{compare_svg, compare_svg_string};
+pub use convergence::{
+    convergence_svg, convergence_svg_string, ConvergenceCurve, ConvergenceMarker,
+};
 pub use generations::{ae_svg, best_gains_per_generation, params_svg};
 pub use step::{step_svg, StepPanel};
 

@@ -8,6 +8,7 @@ use super::optimizer::Optimizer;
 use super::pso::{Pso, PsoSettings};
 use super::random::RandomSearch;
 use super::space::SearchBox;
+use super::warm_start::{Init, WarmStart};
 use plant_model::AnyPlant;
 
 /// Every tuner `tuner-host` knows.
@@ -66,21 +67,70 @@ impl Algorithm {
         }
     }
 
-    /// The optimizer with its default settings (`ep` with `ep`), searching `space`; the
-    /// classical rules run their experiments on `plant` now.
+    /// `true` for the searches `--init` applies to (ep-plus, ga, pso).
+    pub fn takes_init(self) -> bool {
+        matches!(self, Algorithm::EpPlus | Algorithm::Ga | Algorithm::Pso)
+    }
+
+    /// The first generation when `--init` is not given: uniform for every search.
+    pub fn default_init(self) -> Init {
+        Init::Uniform
+    }
+
+    /// The optimizer with its default settings and [`Self::default_init`] (see
+    /// [`Self::build_with`]).
     ///
     /// # Errors
-    /// A classical rule's experiment failed on `plant`.
+    /// See [`Self::build_with`].
     pub fn build(
         self,
         ep: EpSettings,
         space: SearchBox,
         plant: &AnyPlant,
     ) -> Result<Box<dyn Optimizer + Send>, String> {
+        self.build_with(ep, space, plant, self.default_init())
+    }
+
+    /// The optimizer with its default settings (`ep` with `ep`), searching `space`, its
+    /// first generation drawn as `init` says; the classical rules (and `--init simc`) run
+    /// their experiments on `plant` now.
+    ///
+    /// # Errors
+    /// A classical rule's experiment failed on `plant`, or `init` is not uniform for an
+    /// algorithm that does not take it.
+    pub fn build_with(
+        self,
+        ep: EpSettings,
+        space: SearchBox,
+        plant: &AnyPlant,
+        init: Init,
+    ) -> Result<Box<dyn Optimizer + Send>, String> {
+        let warm = match init {
+            Init::Uniform => None,
+            Init::Simc if self.takes_init() => Some(WarmStart::simc(plant, &space)?),
+            Init::Simc => {
+                return Err(format!(
+                    "--init simc applies to ep-plus, ga and pso, not {}",
+                    self.name()
+                ))
+            }
+        };
         Ok(match self {
             Algorithm::Ep => Box::new(Ep::new(ep)),
-            Algorithm::Ga => Box::new(Ga::new(GaSettings::default(), space)),
-            Algorithm::Pso => Box::new(Pso::new(PsoSettings::default(), space)),
+            Algorithm::Ga => {
+                let ga = Ga::new(GaSettings::default(), space);
+                Box::new(match warm {
+                    Some(w) => ga.with_warm_start(w),
+                    None => ga,
+                })
+            }
+            Algorithm::Pso => {
+                let pso = Pso::new(PsoSettings::default(), space);
+                Box::new(match warm {
+                    Some(w) => pso.with_warm_start(w),
+                    None => pso,
+                })
+            }
             Algorithm::Random => Box::new(RandomSearch::new(20, space)),
             Algorithm::ZieglerNichols => Box::new(Classical::new(
                 Rule::ZieglerNichols,
@@ -92,7 +142,13 @@ impl Algorithm {
                 plant,
                 &ExperimentSettings::default(),
             )?),
-            Algorithm::EpPlus => Box::new(EpPlus::new(EpPlusSettings::default(), space)),
+            Algorithm::EpPlus => {
+                let ep_plus = EpPlus::new(EpPlusSettings::default(), space);
+                Box::new(match warm {
+                    Some(w) => ep_plus.with_warm_start(w),
+                    None => ep_plus,
+                })
+            }
         })
     }
 }

@@ -19,7 +19,8 @@
 //! Husky's mixer when it saturates.
 
 use super::optimizer::{BestTotal, Optimizer, TunerRng};
-use super::space::{standard_normal, uniform_unit, SearchBox};
+use super::space::{reflect, standard_normal, uniform_unit, SearchBox};
+use super::warm_start::WarmStart;
 use crate::genome::{Channel, Fitness, Genome};
 
 /// EP+'s settings (defaults: see the module docs).
@@ -31,6 +32,9 @@ pub struct EpPlusSettings {
     pub offspring: usize,
     /// Size of a first (or restart) generation, uniform in the box.
     pub initial: usize,
+    /// Size of a warm-started first generation (around known gains: no broad sample
+    /// needed).
+    pub warm_initial: usize,
     /// Step size of a new individual, unit-cube coordinates (0.1 = half a decade).
     pub initial_step: f64,
     /// Smallest step size (below it the pool has converged as far as AE can tell).
@@ -52,6 +56,7 @@ impl Default for EpPlusSettings {
             parents: 5,
             offspring: 20,
             initial: 40,
+            warm_initial: 20,
             initial_step: 0.1,
             min_step: 1e-4,
             max_step: 0.5,
@@ -114,6 +119,10 @@ pub struct EpPlus {
     /// The children last asked for, one member per pool each.
     pending: Vec<Vec<Member>>,
     best: BestTotal,
+    /// The warm start not yet used (only the first generation is drawn around it;
+    /// restarts are uniform, to explore).
+    warm: Option<WarmStart>,
+    experiments: usize,
 }
 
 impl EpPlus {
@@ -141,15 +150,32 @@ impl EpPlus {
                 .collect(),
             pending: Vec::new(),
             best: BestTotal::default(),
+            warm: None,
+            experiments: 0,
         }
     }
 
-    fn child(&self, pool: &Pool, index: usize, fresh: [f64; 6], rng: &mut TunerRng) -> Member {
+    /// This run with its first generation drawn around `warm` (see
+    /// [`super::warm_start`]); the new individuals' step size is `warm.spread`.
+    #[must_use]
+    pub fn with_warm_start(mut self, warm: WarmStart) -> Self {
+        self.experiments = warm.experiments;
+        self.warm = Some(warm);
+        self
+    }
+
+    fn child(
+        &self,
+        pool: &Pool,
+        index: usize,
+        fresh: ([f64; 6], f64),
+        rng: &mut TunerRng,
+    ) -> Member {
         let s = &self.settings;
         let Some(parent) = pool.members.get(index % pool.members.len().max(1)) else {
             return Member {
-                x: fresh,
-                step: [s.initial_step; 6],
+                x: fresh.0,
+                step: [fresh.1; 6],
                 score: f32::INFINITY,
             };
         };
@@ -175,32 +201,25 @@ impl EpPlus {
     }
 }
 
-/// Folds a coordinate back into `[0, 1]` (mirror at the walls), so that the walls neither
-/// absorb nor pile up individuals.
-fn reflect(x: f64) -> f64 {
-    let y = x.rem_euclid(2.0);
-    if y > 1.0 {
-        2.0 - y
-    } else {
-        y
-    }
-}
-
 impl Optimizer for EpPlus {
     fn ask(&mut self, rng: &mut TunerRng) -> Vec<Genome> {
         let restarting = self.pools.iter().all(|p| p.members.is_empty());
-        let n = if restarting {
-            self.settings.initial
-        } else {
-            self.settings.offspring
+        let warm = if restarting { self.warm.take() } else { None };
+        let n = match (restarting, warm) {
+            (true, Some(_)) => self.settings.warm_initial,
+            (true, None) => self.settings.initial,
+            (false, _) => self.settings.offspring,
         };
         let mut pending = Vec::with_capacity(n);
         let mut batch = Vec::with_capacity(n);
         for i in 0..n {
             // Always drawn, used only by a pool that is (re)starting: the stream of draws
             // does not depend on which pool restarts.
-            let fresh = uniform_unit(rng);
-            let mut x = fresh;
+            let fresh = match &warm {
+                Some(w) => (w.point(i, rng), w.spread),
+                None => (uniform_unit(rng), self.settings.initial_step),
+            };
+            let mut x = fresh.0;
             let mut children = Vec::with_capacity(self.pools.len());
             for pool in &self.pools {
                 let child = self.child(pool, i, fresh, rng);
@@ -215,7 +234,10 @@ impl Optimizer for EpPlus {
                 }
                 children.push(child);
             }
-            batch.push(self.space.genome(&x));
+            batch.push(match &warm {
+                Some(w) => w.genome_at(i, &x, &self.space),
+                None => self.space.genome(&x),
+            });
             pending.push(children);
         }
         self.pending = pending;
@@ -257,5 +279,9 @@ impl Optimizer for EpPlus {
 
     fn best(&self) -> Option<(Genome, Fitness)> {
         self.best.get()
+    }
+
+    fn experiment_evaluations(&self) -> usize {
+        self.experiments
     }
 }

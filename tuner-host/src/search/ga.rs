@@ -19,6 +19,7 @@
 
 use super::optimizer::{BestTotal, Optimizer, TunerRng};
 use super::space::{standard_normal, uniform_unit, SearchBox};
+use super::warm_start::WarmStart;
 use crate::genome::{Fitness, Genome};
 use rand_distr::{Distribution, StandardUniform};
 
@@ -60,6 +61,7 @@ pub struct Ga {
     /// The current population: unit-cube point and total score, best first.
     population: Vec<([f64; 6], f32)>,
     best: BestTotal,
+    warm: Option<WarmStart>,
 }
 
 impl Ga {
@@ -70,7 +72,16 @@ impl Ga {
             space,
             population: Vec::new(),
             best: BestTotal::default(),
+            warm: None,
         }
+    }
+
+    /// This run with its first population drawn around `warm` (see
+    /// [`super::warm_start`]).
+    #[must_use]
+    pub fn with_warm_start(mut self, warm: WarmStart) -> Self {
+        self.warm = Some(warm);
+        self
     }
 
     fn tournament(&self, rng: &mut TunerRng) -> [f64; 6] {
@@ -112,7 +123,10 @@ impl Optimizer for Ga {
     fn ask(&mut self, rng: &mut TunerRng) -> Vec<Genome> {
         if self.population.is_empty() {
             return (0..self.settings.population)
-                .map(|_| self.space.genome(&uniform_unit(rng)))
+                .map(|i| match &self.warm {
+                    Some(w) => w.genome_at(i, &w.point(i, rng), &self.space),
+                    None => self.space.genome(&uniform_unit(rng)),
+                })
                 .collect();
         }
         let wanted = self
@@ -158,5 +172,9 @@ impl Optimizer for Ga {
 
     fn best(&self) -> Option<(Genome, Fitness)> {
         self.best.get()
+    }
+
+    fn experiment_evaluations(&self) -> usize {
+        self.warm.map_or(0, |w| w.experiments)
     }
 }

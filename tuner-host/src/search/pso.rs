@@ -19,6 +19,7 @@
 
 use super::optimizer::{BestTotal, Optimizer, TunerRng};
 use super::space::{uniform_unit, SearchBox};
+use super::warm_start::WarmStart;
 use crate::genome::{Fitness, Genome};
 use rand_distr::{Distribution, StandardUniform};
 
@@ -65,6 +66,9 @@ pub struct Pso {
     swarm: Vec<Particle>,
     global: Option<([f64; 6], f32)>,
     best: BestTotal,
+    warm: Option<WarmStart>,
+    /// `true` until the first swarm has been asked for.
+    first: bool,
 }
 
 impl Pso {
@@ -76,17 +80,32 @@ impl Pso {
             swarm: Vec::new(),
             global: None,
             best: BestTotal::default(),
+            warm: None,
+            first: true,
         }
+    }
+
+    /// This run with its first swarm drawn around `warm` (see [`super::warm_start`]):
+    /// particle 0 at the known gains, the others around them, each with an initial
+    /// velocity of half the way to a second point around them (the uniform start's rule,
+    /// on the warm start's scale).
+    #[must_use]
+    pub fn with_warm_start(mut self, warm: WarmStart) -> Self {
+        self.warm = Some(warm);
+        self
     }
 }
 
 impl Optimizer for Pso {
     fn ask(&mut self, rng: &mut TunerRng) -> Vec<Genome> {
         if self.swarm.is_empty() {
+            let warm = self.warm;
             self.swarm = (0..self.settings.particles)
-                .map(|_| {
-                    let x = uniform_unit(rng);
-                    let u = uniform_unit(rng);
+                .map(|i| {
+                    let (x, u) = match &warm {
+                        Some(w) => (w.point(i, rng), w.point(i + 1, rng)),
+                        None => (uniform_unit(rng), uniform_unit(rng)),
+                    };
                     let mut v = [0.0; 6];
                     for ((vi, xi), ui) in v.iter_mut().zip(&x).zip(&u) {
                         *vi = 0.5 * (ui - xi);
@@ -123,7 +142,15 @@ impl Optimizer for Pso {
                 }
             }
         }
-        self.swarm.iter().map(|p| self.space.genome(&p.x)).collect()
+        let first = std::mem::replace(&mut self.first, false);
+        self.swarm
+            .iter()
+            .enumerate()
+            .map(|(i, p)| match (&self.warm, first) {
+                (Some(w), true) => w.genome_at(i, &p.x, &self.space),
+                _ => self.space.genome(&p.x),
+            })
+            .collect()
     }
 
     fn tell(&mut self, batch: &[Genome], fitness: &[Fitness]) {
@@ -142,5 +169,9 @@ impl Optimizer for Pso {
 
     fn best(&self) -> Option<(Genome, Fitness)> {
         self.best.get()
+    }
+
+    fn experiment_evaluations(&self) -> usize {
+        self.warm.map_or(0, |w| w.experiments)
     }
 }

@@ -73,3 +73,14 @@ pub fn uniform_unit(rng: &mut TunerRng) -> [f64; 6] {
 pub fn standard_normal(rng: &mut TunerRng) -> f64 {
     rand_distr::StandardNormal.sample(rng)
 }
+
+/// Folds a coordinate back into `[0, 1]` (mirror at the walls), so that the walls neither
+/// absorb nor pile up individuals.
+pub fn reflect(x: f64) -> f64 {
+    let y = x.rem_euclid(2.0);
+    if y > 1.0 {
+        2.0 - y
+    } else {
+        y
+    }
+}
