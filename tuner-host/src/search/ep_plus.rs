@@ -35,6 +35,11 @@ pub struct EpPlusSettings {
     /// Size of a warm-started first generation (around known gains: no broad sample
     /// needed).
     pub warm_initial: usize,
+    /// Spread (and first step size) of a warm-started first generation, unit-cube
+    /// coordinates; replaces the warm start's own.
+    pub warm_spread: f64,
+    /// [`Self::per_channel`] of a warm-started run.
+    pub warm_per_channel: bool,
     /// Step size of a new individual, unit-cube coordinates (0.1 = half a decade).
     pub initial_step: f64,
     /// Smallest step size (below it the pool has converged as far as AE can tell).
@@ -56,7 +61,9 @@ impl Default for EpPlusSettings {
             parents: 5,
             offspring: 20,
             initial: 40,
-            warm_initial: 20,
+            warm_initial: 30,
+            warm_spread: 0.005,
+            warm_per_channel: false,
             initial_step: 0.1,
             min_step: 1e-4,
             max_step: 0.5,
@@ -128,7 +135,11 @@ pub struct EpPlus {
 impl EpPlus {
     /// A new run over `space`.
     pub fn new(settings: EpPlusSettings, space: SearchBox) -> Self {
-        let roles = if settings.per_channel {
+        Self::with_pools(settings, space, settings.per_channel)
+    }
+
+    fn with_pools(settings: EpPlusSettings, space: SearchBox, per_channel: bool) -> Self {
+        let roles = if per_channel {
             vec![
                 Role::Channel(Channel::Linear),
                 Role::Channel(Channel::Angular),
@@ -156,12 +167,23 @@ impl EpPlus {
     }
 
     /// This run with its first generation drawn around `warm` (see
-    /// [`super::warm_start`]); the new individuals' step size is `warm.spread`.
+    /// [`super::warm_start`]) with the settings' `warm_*` values: on the Husky
+    /// (`compare --init simc`, seeds 1–5) one pool of whole genomes selected on the sum
+    /// beat the per-channel pools from a warm start at every budget (100 evaluations:
+    /// median train AE 0.02555 against 0.02580; 2000: 0.02532 against 0.02557): near an
+    /// optimum the channels' coupling through the mixer decides, and per-channel selection
+    /// lets the linear pool buy its AE with the angular one's. A spread of 0.005 (0.03
+    /// decade) beat 0.02, 0.01 and 0.003 at 100 evaluations. Restarts stay uniform.
     #[must_use]
-    pub fn with_warm_start(mut self, warm: WarmStart) -> Self {
-        self.experiments = warm.experiments;
-        self.warm = Some(warm);
-        self
+    pub fn with_warm_start(self, warm: WarmStart) -> Self {
+        let s = self.settings;
+        let mut out = Self::with_pools(s, self.space, s.warm_per_channel);
+        out.experiments = warm.experiments;
+        out.warm = Some(WarmStart {
+            spread: s.warm_spread,
+            ..warm
+        });
+        out
     }
 
     fn child(
