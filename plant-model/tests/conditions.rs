@@ -81,12 +81,21 @@ fn load_and_battery_are_felt_where_a_user_expects() {
     let spin = Twist::new(0.0, 0.8);
     let light = settled(at(0.0, Terrain::Concrete, 24.0), spin).angular;
     let loaded = settled(at(75.0, Terrain::Concrete, 24.0), spin).angular;
-    assert!(loaded < 0.8 * light, "75 kg turns slower: {loaded} vs {light}");
+    assert!(
+        loaded < 0.8 * light,
+        "75 kg turns slower: {loaded} vs {light}"
+    );
     let drive = Twist::new(0.8, 0.0);
     let full = settled(at(0.0, Terrain::Concrete, 29.0), drive).linear;
     let flat = settled(at(0.0, Terrain::Concrete, 22.0), drive).linear;
-    assert!(full > 1.2 * flat, "a charged battery drives faster: {full} vs {flat}");
+    assert!(
+        full > 1.2 * flat,
+        "a charged battery drives faster: {full} vs {flat}"
+    );
     let grass = settled(at(0.0, Terrain::Grass, 24.0), drive).linear;
     let concrete = settled(at(0.0, Terrain::Concrete, 24.0), drive).linear;
-    assert!(grass < concrete, "grass rolls harder: {grass} vs {concrete}");
+    assert!(
+        grass < concrete,
+        "grass rolls harder: {grass} vs {concrete}"
+    );
 }

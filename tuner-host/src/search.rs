@@ -29,6 +29,6 @@ pub mod warm_start;
 
 pub use algorithm::Algorithm;
 pub use driver::{search, Generation, Limits, SearchOutcome};
-pub use optimizer::{Optimizer, TunerRng};
+pub use optimizer::{Optimizer, Selection, TunerRng};
 pub use space::SearchBox;
 pub use warm_start::{Init, WarmStart};

@@ -1,20 +1,22 @@
 //! `tuner-host compare`: every algorithm over the same seeds at the same evaluation
 //! budget, on the same objective, scored the same way.
 //!
-//! `DIR/compare.csv` has one row per algorithm and seed:
-//! `algorithm,init,seed,evaluations,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,`
-//! (`init`: `uniform` or `simc` for the searches that take `--init`, empty for the
-//! others), then `train_ae_after_N` for N in [`anytime::ANYTIME_BUDGETS`] (25, 50, 100, 200, 400,
-//! 1000, 2000: the best training score, linear + angular, among the genomes evaluated
-//! within the run's first N evaluations, the optimizer's own plant experiments counted
-//! first; empty for an N beyond `--budget`; with the default objective it is the train
-//! AE), then `wall_s`. Every column but `wall_s` (a timing) is deterministic: the same
-//! command gives the same values for any `--threads`. `DIR/compare.md` has the median and
-//! interquartile range per algorithm of the test AE (linear + angular, the test route is
-//! never trained on) and of the AE on the test route over [`UNSEEN_VARIANTS`] plant
-//! variants no run trained on, the anytime table (median over seeds of each
-//! `train_ae_after_N`) and the seeds that fail. `--plot` adds `compare.svg` and
-//! `convergence.svg`.
+//! `DIR/compare.csv` has one row per algorithm and seed: [`COMPARE_HEADER`], i.e. the
+//! algorithm and its `init` (`uniform` or `simc` for the searches that take `--init`,
+//! empty for the others), the run's gains (the six the run would emit, as the controller
+//! gets them), its AE on the train and test routes (nominal plant, from rest), its mean AE
+//! on the test route over the [`UNSEEN_VARIANTS`] unseen plant variants (`NaN` on a preset
+//! without variants), then `train_ae_after_N` for N in [`anytime::ANYTIME_BUDGETS`] (25,
+//! 50, 100, 200, 400, 1000, 2000: the best training score, linear + angular, among the
+//! genomes evaluated within the run's first N evaluations, the optimizer's own plant
+//! experiments counted first; empty for an N beyond `--budget`; with the default
+//! objective it is the train AE), and its wall time. Every column but `wall_s` (a timing)
+//! is deterministic: the same command gives the same values for any `--threads`.
+//! `DIR/compare.md` has the median and interquartile range per algorithm of the test AE
+//! (linear + angular, the test route is never trained on) and of the AE on the test route
+//! over [`UNSEEN_VARIANTS`] plant variants no run trained on, the seeds that fail, and the
+//! anytime table (median over seeds of each `train_ae_after_N`). `--plot` adds
+//! `compare.svg` and `convergence.svg`.
 
 pub mod anytime;
 
@@ -22,6 +24,7 @@ use crate::evaluation::objective::{self, ObjectiveArgs};
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, ScalarKind};
 use crate::failure::{print_stdout, Failure};
+use crate::genome::{Channel, Genome};
 use crate::outputs::atomic as output;
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
@@ -35,15 +38,23 @@ use std::time::Instant;
 pub const UNSEEN_VARIANTS: usize = 16;
 
 /// Columns of `compare.csv`.
-pub const COMPARE_HEADER: [&str; 16] = [
+pub const COMPARE_HEADER: [&str; 24] = [
     "algorithm",
     "init",
     "seed",
     "evaluations",
+    "kp_linear",
+    "ki_linear",
+    "kd_linear",
+    "kp_angular",
+    "ki_angular",
+    "kd_angular",
     "ae_train_linear",
     "ae_train_angular",
     "ae_test_linear",
     "ae_test_angular",
+    "ae_unseen_linear",
+    "ae_unseen_angular",
     "train_ae_after_25",
     "train_ae_after_50",
     "train_ae_after_100",
@@ -107,6 +118,9 @@ pub struct CompareRow {
     pub seed: u64,
     /// Evaluations spent.
     pub evaluations: usize,
+    /// The gains the run found (what `tuner-host --algorithm <a> --seed <s>` emits);
+    /// `None` if the run produced none.
+    pub gains: Option<Genome>,
     /// AE on the train route, nominal plant: (linear, angular).
     pub ae_train: (f32, f32),
     /// AE on the test route, nominal plant.
@@ -190,6 +204,7 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
                         ),
                     ),
                     evaluations: r.evaluations,
+                    gains: Some(r.best),
                     ae_train: (r.ae_train.linear, r.ae_train.angular),
                     ae_test: (r.ae_test.linear, r.ae_test.angular),
                     unseen: objective::unseen_variant_ae(
@@ -208,6 +223,7 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
                     seed,
                     progress: Vec::new(),
                     evaluations: 0,
+                    gains: None,
                     ae_train: nan,
                     ae_test: nan,
                     unseen: nan,
@@ -316,17 +332,31 @@ pub fn write(
         &dir.join("compare.csv"),
         &COMPARE_HEADER,
         rows.iter().map(|r| {
-            let mut cells = vec![
+            let mut row = vec![
                 r.algorithm.name().to_string(),
                 r.init.map_or(String::new(), |i| i.name().to_string()),
                 r.seed.to_string(),
                 r.evaluations.to_string(),
-                f(r.ae_train.0),
-                f(r.ae_train.1),
-                f(r.ae_test.0),
-                f(r.ae_test.1),
             ];
-            cells.extend(anytime::ANYTIME_BUDGETS.iter().map(|&b| {
+            for channel in Channel::BOTH {
+                let g = r.gains.map(|g| g.gains(channel));
+                row.extend(
+                    [g.map(|g| g.kp), g.map(|g| g.ki), g.map(|g| g.kd)]
+                        .map(|v| f(v.unwrap_or(f32::NAN))),
+                );
+            }
+            row.extend(
+                [
+                    r.ae_train.0,
+                    r.ae_train.1,
+                    r.ae_test.0,
+                    r.ae_test.1,
+                    r.unseen.0,
+                    r.unseen.1,
+                ]
+                .map(f),
+            );
+            row.extend(anytime::ANYTIME_BUDGETS.iter().map(|&b| {
                 let v = anytime::best_after(r, b, budget);
                 if v.is_finite() {
                     f(v)
@@ -334,8 +364,8 @@ pub fn write(
                     String::new()
                 }
             }));
-            cells.push(format!("{:.3}", r.wall_s));
-            cells
+            row.push(format!("{:.3}", r.wall_s));
+            row
         }),
     )?;
     output::write_text(&dir.join("compare.md"), md)

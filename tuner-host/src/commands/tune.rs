@@ -10,6 +10,7 @@ use crate::outputs::{report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
 use crate::search::{Algorithm, Init, Limits, SearchBox};
+use crate::verdict;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plant_model::Route;
@@ -75,7 +76,9 @@ pub struct TuneArgs {
     /// Worker threads for evaluations (default: all cores). Results do not depend on it.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
-    /// Output directory (default: `runs/exp<N>-<plant>-seed<seed>`, or `runs/<algorithm>-<plant>-seed<seed>` for another algorithm than `ep`).
+    /// Output directory (default: `runs/exp<N>-<plant>-seed<seed>`, or
+    /// `runs/<algorithm>-<plant>-seed<seed>` for another algorithm than `ep`; with
+    /// `--plant-config FILE.toml`, `-<FILE>` follows the plant).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Write the winning gains as a Rust constants file.
@@ -85,9 +88,26 @@ pub struct TuneArgs {
     /// `step.svg` (embedded in `report.md`).
     #[arg(long)]
     pub plot: bool,
-    /// No progress bar and no table on stdout (errors are still printed).
+    /// No progress bar and no table on stdout (errors, warnings and notes are still
+    /// printed).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Make any warning of the verdict an error: exit 1 and no gains file emitted (the
+    /// output directory is still written, its `report.md` saying why).
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// The command that runs the SIMC baseline on the same plant and scalar as `args`.
+fn baseline_command(args: &TuneArgs) -> String {
+    let mut command = format!("tuner-host --algorithm simc --plant {}", args.plant.name());
+    if let Some(config) = &args.plant_config {
+        command.push_str(&format!(" --plant-config {}", config.display()));
+    }
+    if args.scalar != ScalarKind::F32 {
+        command.push_str(&format!(" --scalar {}", args.scalar.name()));
+    }
+    command
 }
 
 /// The paper's presets: (mutation, population), 100 generations.
@@ -105,7 +125,7 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
     if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} generation {pos}/{len} best AE {msg} [{elapsed_precise}]",
+        "{bar:40} generation {pos}/{len} emitted now: AE train {msg} [{elapsed_precise}]",
     ) {
         bar.set_style(style);
     }
@@ -170,7 +190,18 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         } else {
             algorithm.name().to_string()
         };
-        PathBuf::from("runs").join(format!("{name}-{}-seed{}", args.plant.name(), args.seed))
+        // A run on other parameters must not overwrite the nominal run's folder.
+        let config = args.plant_config.as_deref().map_or_else(String::new, |c| {
+            let stem = c
+                .file_stem()
+                .map_or_else(|| "config".into(), |s| s.to_string_lossy());
+            format!("-{stem}")
+        });
+        PathBuf::from("runs").join(format!(
+            "{name}-{}{config}-seed{}",
+            args.plant.name(),
+            args.seed
+        ))
     });
     if out.is_file() {
         return Err(Failure::usage(format!(
@@ -235,8 +266,12 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         } else {
             generations.to_string()
         };
+        let config = args
+            .plant_config
+            .as_ref()
+            .map_or_else(String::new, |c| format!(" plant-config={}", c.display()));
         print_stdout(&format!(
-            "seed={} experiment={experiment} plant={} {} generations={limit} population={population}\n",
+            "seed={} experiment={experiment} plant={}{config} {} generations={limit} population={population}\n",
             args.seed,
             args.plant.name(),
             settings.algorithm
@@ -280,10 +315,15 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             &stop,
             &mut |_, generation| {
                 bar.inc(1);
-                bar.set_message(format!(
-                    "linear={:.4} angular={:.4}",
-                    generation.best_so_far.linear, generation.best_so_far.angular
-                ));
+                // What the run would emit now, measured as the final table will be (AE
+                // on the train route from rest): for the paper's per-channel selection
+                // that pairing was never evaluated as such. One episode per generation,
+                // and only when the bar is drawn.
+                if !bar.is_hidden() {
+                    let config = reporter.config_for(&generation.best);
+                    let ae = reporter.fitness_from_rest(&config, &Route::train());
+                    bar.set_message(format!("linear={:.4} angular={:.4}", ae.linear, ae.angular));
+                }
             },
         )
     });
@@ -293,19 +333,24 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             "interrupted before the first generation; nothing written",
         ));
     };
+    let verdict = verdict::judge(&reporter, &result.config, &baseline_command(args));
+    let refused = args.strict && !verdict.warnings.is_empty();
     run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
-    report::write(
-        &out,
-        &settings,
-        args.plant.name(),
-        &reporter,
-        &result,
-        args.plot,
-    )
-    .map_err(Failure::new)?;
+    let run = report::Run {
+        settings: &settings,
+        plant: args.plant.name(),
+        plant_config: args.plant_config.as_deref(),
+        result: &result,
+        verdict: &verdict,
+    };
+    report::write(&out, &run, &reporter, args.plot).map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
-    if let Some(path) = args.emit.as_ref().filter(|_| !result.interrupted) {
-        let file = run_files::gains_file(&settings, args.plant.name(), &result);
+    let emit = args
+        .emit
+        .as_ref()
+        .filter(|_| !result.interrupted && !refused);
+    if let Some(path) = emit {
+        let file = run_files::gains_file(&settings, args.plant.name(), &result, &verdict);
         run_files::write_gains(path, &file).map_err(Failure::new)?;
     }
     if !args.quiet {
@@ -315,10 +360,26 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             Some(path) if result.interrupted => {
                 text.push_str(&format!("interrupted: {} not written\n", path.display()));
             }
+            Some(path) if refused => {
+                text.push_str(&format!("--strict: {} not written\n", path.display()));
+            }
             Some(path) => text.push_str(&format!("gains written to {}\n", path.display())),
             None => {}
         }
         print_stdout(&text)?;
+    }
+    for line in verdict.lines() {
+        eprintln!("{line}");
+    }
+    if refused {
+        return Err(Failure::new(format!(
+            "--strict: {} warning{} on the result{}",
+            verdict.warnings.len(),
+            if verdict.warnings.len() == 1 { "" } else { "s" },
+            args.emit
+                .as_ref()
+                .map_or_else(String::new, |p| format!("; {} not written", p.display()))
+        )));
     }
     if result.interrupted {
         eprintln!(

@@ -5,7 +5,6 @@ use crate::genome::{Channel, Fitness, Genome};
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{ConfigError, DualPid, DualPidConfig, PidConfig, Scalar, Twist};
 use plant_model::{AnyPlant, EpisodeReport, Observer, Route, Sample};
-use rayon::prelude::*;
 
 /// Turns a batch of genomes into their fitness, in batch order. One genome scored is one
 /// *evaluation*, whatever the objective runs for it (several routes, several plant
@@ -266,11 +265,12 @@ impl Evaluator {
             }
             return out;
         }
-        let route = &self.route;
-        batch
-            .par_iter()
-            .map(|genome| closed_loop.fitness_from_rest(&closed_loop.config_for(genome), route))
-            .collect()
+        let configs: Vec<DualPidConfig<f32>> = batch
+            .iter()
+            .map(|genome| closed_loop.config_for(genome))
+            .collect();
+        let (plant, scalar) = (closed_loop.plant(), closed_loop.scalar());
+        super::lanes::fitness_from_rest(scalar, plant, &configs, &self.route)
     }
 }
 
