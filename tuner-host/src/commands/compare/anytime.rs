@@ -117,7 +117,7 @@ pub fn failing_seeds_line(rows: &[CompareRow]) -> String {
             .copied();
         let Some(worst) = worst else { continue };
         let w = sum(worst.ae_train);
-        if median.is_finite() && !(w <= median * (1.0 + FAILING_SEED_MARGIN)) {
+        if median.is_finite() && (!w.is_finite() || w > median * (1.0 + FAILING_SEED_MARGIN)) {
             found.push(format!(
                 "{} (seed {}: {} against a median of {})",
                 worst.label,
