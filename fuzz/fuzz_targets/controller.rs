@@ -1,6 +1,7 @@
 //! Controller update sequences: any configuration `Pid::new` accepts, any inputs (NaN and
 //! infinities included), interleaved with gain changes, manual mode and resets, on `f32`,
-//! `f64`, `I16F16` and `I8F24`.
+//! `f64`, `I16F16`, `I32F32` and `I8F24` (whose wide integrators are `I32F32`, `I64F64`
+//! and `I16F48`).
 //!
 //! What must hold after every call (else the fuzzer reports a crash):
 //! - the output is within the configured limits (so finite), equals `last_output()` and
@@ -16,7 +17,7 @@
 
 use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
-use pid_nostd::fixed::types::{I16F16, I8F24};
+use pid_nostd::fixed::types::{I16F16, I32F32, I8F24};
 use pid_nostd::{AntiWindup, DerivativeOn, Gains, Pid, PidConfig, Scalar};
 
 /// An `f32` that is, by turns, any bit pattern, a small decimal, a small integer or a
@@ -110,6 +111,9 @@ impl Config {
 #[derive(Arbitrary, Debug)]
 enum Op {
     Update(Num, Num),
+    /// The measurement through `checked_from_f32` and `update_or_hold`, as fixed-point
+    /// firmware reads a sensor that may drop frames.
+    UpdateOrHold(Num, Num),
     /// The same setpoint and measurement for `2 + n` samples.
     Hold(Num, Num, u8),
     Manual(Num, Num, Num),
@@ -238,6 +242,18 @@ impl<T: Scalar> Harness<T> {
                 Op::Update(r, y) => {
                     h.update(to_t(r.0), to_t(y.0));
                 }
+                Op::UpdateOrHold(r, y) => {
+                    let measurement = T::checked_from_f32(y.0);
+                    let (r, before) = (to_t(r.0), h.pid.last_output());
+                    let u = h.pid.update_or_hold(r, measurement);
+                    h.check_output(u, "update_or_hold");
+                    if measurement.is_none() {
+                        assert_eq!(u, before, "a missing measurement moved the output");
+                    }
+                    if let Some(twin) = h.twin.as_mut() {
+                        assert_eq!(twin.update_or_hold(r, measurement), u, "twin update_or_hold");
+                    }
+                }
                 Op::Hold(r, y, n) => h.hold(to_t(r.0), to_t(y.0), n % 64),
                 Op::Manual(r, y, m) => {
                     let (r, y, m) = (to_t(r.0), to_t(y.0), to_t(m.0));
@@ -281,5 +297,9 @@ fuzz_target!(|input: Input| {
     Harness::<f32>::run(config, &input.ops, |x| x);
     Harness::<f64>::run(config.map(f64::from), &input.ops, f64::from);
     Harness::<I16F16>::run(config.map(I16F16::from_f32), &input.ops, I16F16::from_f32);
+    Harness::<I32F32>::run(config.map(I32F32::from_f32), &input.ops, I32F32::from_f32);
     Harness::<I8F24>::run(config.map(I8F24::from_f32), &input.ops, I8F24::from_f32);
+    // Choosing a fixed-point period never panics, whatever is asked.
+    let _ = pid_nostd::sample_time::<I16F16>(input.config.sample_time_s.0);
+    let _ = pid_nostd::sample_time::<I32F32>(input.config.sample_time_s.0);
 });

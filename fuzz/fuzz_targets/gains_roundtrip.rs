@@ -7,8 +7,8 @@ use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig, Scalar};
-use tuner_host::emit::{parse, render, GainsFile, Provenance};
-use tuner_host::fitness::ScalarKind;
+use tuner_host::outputs::emit::{parse, render, GainsFile, Provenance};
+use tuner_host::evaluation::fitness::ScalarKind;
 use tuner_host::genome::Fitness;
 
 fn config(u: &mut Unstructured<'_>) -> arbitrary::Result<PidConfig<f32>> {
@@ -38,8 +38,8 @@ fn config(u: &mut Unstructured<'_>) -> arbitrary::Result<PidConfig<f32>> {
 }
 
 /// A file as the tuner writes it: the plant is a preset name and the algorithm a
-/// one-line description (both come from the tuner's own code); the command line and
-/// every number are anything.
+/// one-line description (both come from the tuner's own code); the command line, the
+/// verdict's warnings and notes and every number are anything.
 fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
     let algorithm: String = u.arbitrary()?;
     Ok(GainsFile {
@@ -69,6 +69,8 @@ fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
             linear: config(u)?,
             angular: config(u)?,
         },
+        warnings: u.arbitrary()?,
+        notes: u.arbitrary()?,
     })
 }
 
@@ -138,6 +140,11 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(back.provenance.command, command);
     assert_eq!(back.provenance.algorithm, file.provenance.algorithm);
     assert_eq!(back.plant, file.plant);
+    let one_line = |lines: &[String]| -> Vec<String> {
+        lines.iter().map(|l| l.replace(['\n', '\r'], " ")).collect()
+    };
+    assert_eq!(back.warnings, one_line(&file.warnings));
+    assert_eq!(back.notes, one_line(&file.notes));
     assert_eq!(back.scalar, file.scalar);
     assert!(same(back.ae_train.linear, file.ae_train.linear));
     assert!(same(back.ae_test.angular, file.ae_test.angular));

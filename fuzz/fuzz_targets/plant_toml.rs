@@ -10,7 +10,7 @@ use plant_model::controller_setup::default_controller;
 use plant_model::{run_episode, Plant, Route, Segment};
 use std::path::PathBuf;
 use std::sync::OnceLock;
-use tuner_host::plants::{load, PlantName};
+use tuner_host::evaluation::plants::{load, PlantName};
 
 /// The reader takes a path, so each input goes through one file of this process.
 fn scratch() -> &'static PathBuf {
