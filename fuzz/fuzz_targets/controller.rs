@@ -142,7 +142,8 @@ fn slack<T: Scalar>(magnitudes: &[T]) -> T {
     let sum = magnitudes
         .iter()
         .fold(T::ZERO, |acc, m| acc.add_sat(abs(*m)));
-    sum.mul_sat(T::from_f32(1.0e-6)).add_sat(T::from_f32(1.0e-4))
+    sum.mul_sat(T::from_f32(1.0e-6))
+        .add_sat(T::from_f32(1.0e-4))
 }
 
 /// The controller under test and, after a reset, a new controller that must stay equal.
@@ -251,7 +252,11 @@ impl<T: Scalar> Harness<T> {
                         assert_eq!(u, before, "a missing measurement moved the output");
                     }
                     if let Some(twin) = h.twin.as_mut() {
-                        assert_eq!(twin.update_or_hold(r, measurement), u, "twin update_or_hold");
+                        assert_eq!(
+                            twin.update_or_hold(r, measurement),
+                            u,
+                            "twin update_or_hold"
+                        );
                     }
                 }
                 Op::Hold(r, y, n) => h.hold(to_t(r.0), to_t(y.0), n % 64),

@@ -7,9 +7,9 @@ use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig, Scalar};
-use tuner_host::outputs::emit::{parse, render, GainsFile, Provenance};
 use tuner_host::evaluation::fitness::ScalarKind;
 use tuner_host::genome::Fitness;
+use tuner_host::outputs::emit::{parse, render, GainsFile, Provenance};
 
 fn config(u: &mut Unstructured<'_>) -> arbitrary::Result<PidConfig<f32>> {
     let mut c = PidConfig::new(
@@ -135,7 +135,11 @@ fuzz_target!(|data: &[u8]| {
         Ok(back) => back,
         Err(e) => panic!("the reader refuses what the writer wrote: {e}\n{text}"),
     };
-    assert_eq!(render(&back), text, "the file read back renders differently");
+    assert_eq!(
+        render(&back),
+        text,
+        "the file read back renders differently"
+    );
     let command = file.provenance.command.replace(['\n', '\r'], " ");
     assert_eq!(back.provenance.command, command);
     assert_eq!(back.provenance.algorithm, file.provenance.algorithm);

@@ -35,7 +35,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut plant) = load(name, Some(scratch())) else {
         return;
     };
-    for command in [(1.0, 1.0), (-1.0, 1.0), (1.0e6, -1.0e6), (f32::MAX, f32::MIN)] {
+    for command in [
+        (1.0, 1.0),
+        (-1.0, 1.0),
+        (1.0e6, -1.0e6),
+        (f32::MAX, f32::MIN),
+    ] {
         plant.step(Twist::new(command.0, command.1));
     }
     // A short episode: the longest plants (65 535 substeps) stay fast enough to fuzz.

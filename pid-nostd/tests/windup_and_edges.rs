@@ -7,8 +7,8 @@
 
 use pid_nostd::fixed::types::{I16F16, I32F32};
 use pid_nostd::{
-    sample_time, AntiWindup, DerivativeOn, DualPid, DualPidConfig, Gains, Pid, PidConfig,
-    Scalar, Twist,
+    sample_time, AntiWindup, DerivativeOn, DualPid, DualPidConfig, Gains, Pid, PidConfig, Scalar,
+    Twist,
 };
 
 /// PI, kp = 1, ki = 16 at 64 Hz (h = 1/64 s, exact in binary): `ki·h = 0.25`, so with an
@@ -74,7 +74,11 @@ fn back_calculation_leaves_a_p_controller_without_bias() {
         assert_eq!(pid.update(3.0, 0.0), 1.0);
     }
     assert_eq!(pid.integral(), 0.0);
-    assert_eq!(pid.update(0.2, 0.0), 0.4, "exactly kp·e once inside the limits");
+    assert_eq!(
+        pid.update(0.2, 0.0),
+        0.4,
+        "exactly kp·e once inside the limits"
+    );
     // With integral action the same saturation is tracked back to the limit.
     let mut pi = Pid::new(PidConfig {
         gains: Gains::new(2.0, 5.0, 0.0),
@@ -124,7 +128,10 @@ fn dual_reset_gives_back_the_first_sample_behaviour_on_both_channels() {
     assert_eq!(pid.linear.last_output(), 0.0);
     assert_eq!(pid.angular.last_output(), 0.0);
     let again: Vec<Twist<f32>> = steps.iter().map(|&(r, y)| pid.update(r, y)).collect();
-    assert_eq!(again, fresh, "no D kick, no integral, no slew from before the reset");
+    assert_eq!(
+        again, fresh,
+        "no D kick, no integral, no slew from before the reset"
+    );
 }
 
 /// `op` is refused as a whole: it returns the last output, and afterwards the controller
@@ -137,7 +144,11 @@ fn leaves_no_trace(config: PidConfig<f32>, warm: &[(f32, f32)], op: impl Fn(&mut
         twin.update(r, y);
     }
     let before = pid.last_output();
-    assert_eq!(op(&mut pid), before, "the refused sample returns the last output");
+    assert_eq!(
+        op(&mut pid),
+        before,
+        "the refused sample returns the last output"
+    );
     for (r, y) in [(0.3, 0.1), (0.3, 0.2), (-0.1, 0.25)] {
         assert_eq!(pid.update(r, y), twin.update(r, y), "a trace was left");
     }
@@ -183,7 +194,9 @@ fn manual_samples_that_cannot_be_tracked_leave_no_trace() {
         gains: Gains::new(0.0, 2.0, 0.0),
         ..base
     };
-    leaves_no_trace(no_p, &[(0.2, 0.0)], |pid| pid.track_manual(3e38, -3e38, 0.3));
+    leaves_no_trace(no_p, &[(0.2, 0.0)], |pid| {
+        pid.track_manual(3e38, -3e38, 0.3)
+    });
     // A filtered D term that overflows while the integral it feeds stays finite.
     let pd = PidConfig {
         gains: Gains::new(1.0, 2.0, 0.5),
@@ -202,7 +215,11 @@ fn a_gain_change_whose_bumpless_correction_overflows_is_refused() {
     // The new P term for the last inputs, 1e10 · 1e30, is infinite.
     assert!(pid.set_gains(Gains::new(1e10, 2.0, 0.0)).is_err());
     for (r, y) in [(0.3, 0.1), (0.3, 0.2)] {
-        assert_eq!(pid.update(r, y), twin.update(r, y), "the refusal changed something");
+        assert_eq!(
+            pid.update(r, y),
+            twin.update(r, y),
+            "the refusal changed something"
+        );
     }
 }
 

@@ -16,7 +16,11 @@ fn close(a: f32, b: f32) -> bool {
 #[test]
 fn a_ramp_moves_both_channels_linearly_from_the_previous_values() {
     // 2 samples at (0.2, −0.4), then a 4-sample ramp to (1.0, 0.4): steps of (0.2, 0.2).
-    let r = Route::new(&[Segment::step(0.04, 0.2, -0.4), Segment::ramp(0.08, 1.0, 0.4)]).unwrap();
+    let r = Route::new(&[
+        Segment::step(0.04, 0.2, -0.4),
+        Segment::ramp(0.08, 1.0, 0.4),
+    ])
+    .unwrap();
     assert_eq!(r.len(), 6);
     let want = [
         (0.2, -0.4),
@@ -30,7 +34,10 @@ fn a_ramp_moves_both_channels_linearly_from_the_previous_values() {
     assert_eq!(walked.len(), want.len());
     for (k, &(lin, ang)) in want.iter().enumerate() {
         let sp = r.setpoint(k);
-        assert!(close(sp.linear, lin) && close(sp.angular, ang), "k {k}: {sp:?}");
+        assert!(
+            close(sp.linear, lin) && close(sp.angular, ang),
+            "k {k}: {sp:?}"
+        );
         assert_eq!(walked[k], (usize::from(k >= 2), sp), "k {k}");
     }
     assert_eq!(r.setpoint(6), r.setpoint(5), "the last setpoint is held");

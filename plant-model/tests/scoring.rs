@@ -9,8 +9,8 @@
 
 use pid_nostd::{DualPid, DualPidConfig, Gains, PidConfig, Twist};
 use plant_model::{
-    run_episode, run_episode_observed, Plant, Route, Sample, Segment, StepMetrics,
-    DIVERGED_ERROR, DIVERGENCE_LIMIT, SAMPLE_TIME_S,
+    run_episode, run_episode_observed, Plant, Route, Sample, Segment, StepMetrics, DIVERGED_ERROR,
+    DIVERGENCE_LIMIT, SAMPLE_TIME_S,
 };
 
 /// Returns `script[k]` from its `k`-th step on (the last value once the script ends) and
@@ -107,7 +107,7 @@ fn a_diverged_run_scores_the_diverged_error_for_every_remaining_sample() {
 #[test]
 fn divergence_is_the_limit_on_either_channel_and_the_limit_itself_is_valid() {
     let route = Route::new(&[Segment::step(0.2, 0.0, 0.0)]).unwrap(); // 10 samples
-    // Exactly at the limit, on both channels: still a valid measurement.
+                                                                      // Exactly at the limit, on both channels: still a valid measurement.
     let at = Twist::new(DIVERGENCE_LIMIT, -DIVERGENCE_LIMIT);
     let (report, _) = observed(&mut Scripted::new(vec![at]), &route);
     assert!(!report.diverged);
