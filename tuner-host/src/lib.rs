@@ -19,6 +19,8 @@
 //! - [`verdict`]: what a user should doubt in that winner (SPEC §9): warnings and notes;
 //! - [`outputs`]: the run's files, the emitted gains file, figures and `report.md`, all
 //!   written atomically (a new output file goes here);
+//! - [`identify`]: from a robot's log (CSV or ROS 2 bag) to a fitted plant model
+//!   (`fopdt`, `sopdt`, `husky`), SPEC §7;
 //! - [`commands`]: one file per subcommand, options beside the code (a new subcommand
 //!   goes here);
 //! - [`cli`]: parsing and dispatch, errors to one line and an exit code;
@@ -35,6 +37,8 @@ pub mod run;
 pub mod verdict;
 
 pub mod outputs;
+
+pub mod identify;
 
 pub mod commands;
 
