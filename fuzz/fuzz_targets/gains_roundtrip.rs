@@ -80,31 +80,31 @@ fn same(a: f32, b: f32) -> bool {
 }
 
 fn same_config(a: &PidConfig<f32>, b: &PidConfig<f32>) -> bool {
-    let mut ok = true;
-    let mut eq = |x: f32, y: f32| ok &= same(x, y);
-    eq(a.gains.kp, b.gains.kp);
-    eq(a.gains.ki, b.gains.ki);
-    eq(a.gains.kd, b.gains.kd);
-    eq(a.sample_time_s, b.sample_time_s);
-    eq(a.output_min, b.output_min);
-    eq(a.output_max, b.output_max);
-    eq(a.integral_min, b.integral_min);
-    eq(a.integral_max, b.integral_max);
-    eq(a.derivative_filter_s, b.derivative_filter_s);
-    eq(a.setpoint_weight, b.setpoint_weight);
-    eq(a.feed_forward, b.feed_forward);
-    match (a.anti_windup, b.anti_windup) {
+    let values = [
+        (a.gains.kp, b.gains.kp),
+        (a.gains.ki, b.gains.ki),
+        (a.gains.kd, b.gains.kd),
+        (a.sample_time_s, b.sample_time_s),
+        (a.output_min, b.output_min),
+        (a.output_max, b.output_max),
+        (a.integral_min, b.integral_min),
+        (a.integral_max, b.integral_max),
+        (a.derivative_filter_s, b.derivative_filter_s),
+        (a.setpoint_weight, b.setpoint_weight),
+        (a.feed_forward, b.feed_forward),
+    ];
+    let windup = match (a.anti_windup, b.anti_windup) {
         (
             AntiWindup::BackCalculation { tracking_time_s: x },
             AntiWindup::BackCalculation { tracking_time_s: y },
-        ) => eq(x, y),
-        (x, y) => ok &= x == y,
-    }
-    match (a.output_rate_limit, b.output_rate_limit) {
-        (Some(x), Some(y)) => eq(x, y),
-        (x, y) => ok &= x.is_none() && y.is_none(),
-    }
-    ok && a.derivative_on == b.derivative_on
+        ) => same(x, y),
+        (x, y) => x == y,
+    };
+    let rate = match (a.output_rate_limit, b.output_rate_limit) {
+        (Some(x), Some(y)) => same(x, y),
+        (x, y) => x.is_none() && y.is_none(),
+    };
+    values.iter().all(|&(x, y)| same(x, y)) && windup && rate && a.derivative_on == b.derivative_on
 }
 
 /// What the file holds for `c`: the values themselves for `f32`; for `I16F16` their

@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
     if std::fs::write(scratch(), text).is_err() {
         return;
     }
-    let Ok(mut plant) = load(name, Some(scratch())) else {
+    let Ok(mut plant) = load(name, Some(scratch().as_path())) else {
         return;
     };
     for command in [
