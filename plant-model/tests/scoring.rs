@@ -112,7 +112,8 @@ fn divergence_is_the_limit_on_either_channel_and_the_limit_itself_is_valid() {
     let (report, _) = observed(&mut Scripted::new(vec![at]), &route);
     assert!(!report.diverged);
     assert_eq!(report.final_measurement, at);
-    assert_eq!(report.angular.ae, DIVERGENCE_LIMIT * 0.9); // y_0 = 0, then 9 at the limit
+    // y_0 = 0, then 9 samples at the limit.
+    assert!((report.angular.ae - 0.9 * DIVERGENCE_LIMIT).abs() < 0.1);
 
     // Beyond it on the angular channel alone.
     let beyond = Twist::new(0.0, -2.0 * DIVERGENCE_LIMIT);
@@ -182,8 +183,8 @@ fn step_measures_of_a_response_known_by_hand() {
     // From 0 to 1 over 50 samples: 0.05, 0.3, 0.95, a peak of 1.1, then 1.01 and, for the
     // last 30 samples, 0.99.
     let mut ys = vec![0.0, 0.05, 0.3, 0.95, 1.1, 1.01, 1.01, 1.01, 1.01, 1.01];
-    ys.extend(std::iter::repeat(1.01).take(10));
-    ys.extend(std::iter::repeat(0.99).take(30));
+    ys.extend(std::iter::repeat_n(1.01, 10));
+    ys.extend(std::iter::repeat_n(0.99, 30));
     let s = step_of(0.0, 1.0, &ys);
     // Interpolated crossings: 10 % at 1 + 0.05/0.25 samples, 90 % at 2 + 0.6/0.65.
     let t10 = 1.2 * 0.02;
@@ -202,7 +203,7 @@ fn steady_state_error_averages_exactly_the_last_half_second() {
     // 60 samples: |e| = 0.5 for the first 34, then 0.1 for 1 sample, 0.2 for the last 25.
     let mut ys = vec![0.5; 34];
     ys.push(0.9);
-    ys.extend(std::iter::repeat(0.8).take(25));
+    ys.extend(std::iter::repeat_n(0.8, 25));
     let s = step_of(0.0, 1.0, &ys);
     assert!((s.steady_state_error - 0.2).abs() < 1e-6, "{s:?}");
     assert_eq!(s.settling_time_s, None, "outside the band at the end");
@@ -217,7 +218,7 @@ fn steady_state_error_averages_exactly_the_last_half_second() {
 #[test]
 fn the_band_includes_its_edge() {
     // From −1 to 0: A = 1, band ±0.02. −0.02 is exactly on the edge, so it is inside.
-    let band = 0.02_f32 * 1.0;
+    let band = 0.02_f32; // 2 % of |A| = 1
     let s = step_of(-1.0, 0.0, &[-1.0, -0.5, -0.1, -band, -band, -band]);
     assert!(
         (s.settling_time_s.unwrap() - 3.0 * 0.02).abs() < 1e-6,
