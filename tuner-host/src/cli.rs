@@ -36,6 +36,10 @@ pub enum Command {
     /// Plant presets: `plant show <preset>` prints its parameters as a `--plant-config`
     /// file.
     Plant(plant::PlantArgs),
+    /// On a live ROS 2 robot or simulator (feature `ros2`): serve a plant as a robot,
+    /// evaluate gains on it, tune on it.
+    #[cfg(feature = "ros2")]
+    Ros2(crate::commands::ros2::Ros2Args),
 }
 
 /// Entry point: parses `std::env::args`, runs, and returns the exit code.
@@ -55,6 +59,8 @@ pub fn main() -> ExitCode {
         Some(Command::Evaluate(args)) => evaluate::command(&args),
         Some(Command::Compare(args)) => compare::command(&args),
         Some(Command::Plant(args)) => plant::command(&args),
+        #[cfg(feature = "ros2")]
+        Some(Command::Ros2(args)) => crate::commands::ros2::command(&args, &command_line),
         None => tune::command(&cli.tune, &command_line),
     };
     match result {

@@ -24,7 +24,9 @@
 //! - [`commands`]: one file per subcommand, options beside the code (a new subcommand
 //!   goes here);
 //! - [`cli`]: parsing and dispatch, errors to one line and an exit code;
-//! - [`failure`]: the error type and stdout helper, depending on nothing else here.
+//! - [`failure`]: the error type and stdout helper, depending on nothing else here;
+//! - `ros2` (feature `ros2`): the live loop on a ROS 2 robot over DDS, the robot server,
+//!   ROS 2 bags (`tuner-host ros2 ...`, SPEC §8).
 
 pub mod genome;
 
@@ -41,6 +43,9 @@ pub mod outputs;
 pub mod identify;
 
 pub mod commands;
+
+#[cfg(feature = "ros2")]
+pub mod ros2;
 
 pub mod cli;
 
