@@ -188,7 +188,7 @@ fn compare_records_the_anytime_columns_the_table_the_failing_seeds_and_the_figur
     assert!(simc_train.is_some());
     for row in &rows {
         let row = row.as_slice();
-        let train = value(&row, "ae_train_linear") + value(&row, "ae_train_angular");
+        let train = value(row, "ae_train_linear") + value(row, "ae_train_angular");
         let anytime: Vec<f64> = after[..3]
             .iter()
             .map(|&i| row[i].parse().unwrap())
