@@ -7,9 +7,9 @@ use arbitrary::{Arbitrary, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{AntiWindup, DerivativeOn, DualPidConfig, Gains, PidConfig, Scalar};
-use tuner_host::emit::{parse, render, GainsFile, Provenance};
-use tuner_host::fitness::ScalarKind;
+use tuner_host::evaluation::fitness::ScalarKind;
 use tuner_host::genome::Fitness;
+use tuner_host::outputs::emit::{parse, render, GainsFile, Provenance};
 
 fn config(u: &mut Unstructured<'_>) -> arbitrary::Result<PidConfig<f32>> {
     let mut c = PidConfig::new(
@@ -38,8 +38,8 @@ fn config(u: &mut Unstructured<'_>) -> arbitrary::Result<PidConfig<f32>> {
 }
 
 /// A file as the tuner writes it: the plant is a preset name and the algorithm a
-/// one-line description (both come from the tuner's own code); the command line and
-/// every number are anything.
+/// one-line description (both come from the tuner's own code); the command line, the
+/// verdict's warnings and notes and every number are anything.
 fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
     let algorithm: String = u.arbitrary()?;
     Ok(GainsFile {
@@ -69,6 +69,8 @@ fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
             linear: config(u)?,
             angular: config(u)?,
         },
+        warnings: u.arbitrary()?,
+        notes: u.arbitrary()?,
     })
 }
 
@@ -78,31 +80,31 @@ fn same(a: f32, b: f32) -> bool {
 }
 
 fn same_config(a: &PidConfig<f32>, b: &PidConfig<f32>) -> bool {
-    let mut ok = true;
-    let mut eq = |x: f32, y: f32| ok &= same(x, y);
-    eq(a.gains.kp, b.gains.kp);
-    eq(a.gains.ki, b.gains.ki);
-    eq(a.gains.kd, b.gains.kd);
-    eq(a.sample_time_s, b.sample_time_s);
-    eq(a.output_min, b.output_min);
-    eq(a.output_max, b.output_max);
-    eq(a.integral_min, b.integral_min);
-    eq(a.integral_max, b.integral_max);
-    eq(a.derivative_filter_s, b.derivative_filter_s);
-    eq(a.setpoint_weight, b.setpoint_weight);
-    eq(a.feed_forward, b.feed_forward);
-    match (a.anti_windup, b.anti_windup) {
+    let values = [
+        (a.gains.kp, b.gains.kp),
+        (a.gains.ki, b.gains.ki),
+        (a.gains.kd, b.gains.kd),
+        (a.sample_time_s, b.sample_time_s),
+        (a.output_min, b.output_min),
+        (a.output_max, b.output_max),
+        (a.integral_min, b.integral_min),
+        (a.integral_max, b.integral_max),
+        (a.derivative_filter_s, b.derivative_filter_s),
+        (a.setpoint_weight, b.setpoint_weight),
+        (a.feed_forward, b.feed_forward),
+    ];
+    let windup = match (a.anti_windup, b.anti_windup) {
         (
             AntiWindup::BackCalculation { tracking_time_s: x },
             AntiWindup::BackCalculation { tracking_time_s: y },
-        ) => eq(x, y),
-        (x, y) => ok &= x == y,
-    }
-    match (a.output_rate_limit, b.output_rate_limit) {
-        (Some(x), Some(y)) => eq(x, y),
-        (x, y) => ok &= x.is_none() && y.is_none(),
-    }
-    ok && a.derivative_on == b.derivative_on
+        ) => same(x, y),
+        (x, y) => x == y,
+    };
+    let rate = match (a.output_rate_limit, b.output_rate_limit) {
+        (Some(x), Some(y)) => same(x, y),
+        (x, y) => x.is_none() && y.is_none(),
+    };
+    values.iter().all(|&(x, y)| same(x, y)) && windup && rate && a.derivative_on == b.derivative_on
 }
 
 /// What the file holds for `c`: the values themselves for `f32`; for `I16F16` their
@@ -133,11 +135,20 @@ fuzz_target!(|data: &[u8]| {
         Ok(back) => back,
         Err(e) => panic!("the reader refuses what the writer wrote: {e}\n{text}"),
     };
-    assert_eq!(render(&back), text, "the file read back renders differently");
+    assert_eq!(
+        render(&back),
+        text,
+        "the file read back renders differently"
+    );
     let command = file.provenance.command.replace(['\n', '\r'], " ");
     assert_eq!(back.provenance.command, command);
     assert_eq!(back.provenance.algorithm, file.provenance.algorithm);
     assert_eq!(back.plant, file.plant);
+    let one_line = |lines: &[String]| -> Vec<String> {
+        lines.iter().map(|l| l.replace(['\n', '\r'], " ")).collect()
+    };
+    assert_eq!(back.warnings, one_line(&file.warnings));
+    assert_eq!(back.notes, one_line(&file.notes));
     assert_eq!(back.scalar, file.scalar);
     assert!(same(back.ae_train.linear, file.ae_train.linear));
     assert!(same(back.ae_test.angular, file.ae_test.angular));

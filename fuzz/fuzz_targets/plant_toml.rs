@@ -10,7 +10,7 @@ use plant_model::controller_setup::default_controller;
 use plant_model::{run_episode, Plant, Route, Segment};
 use std::path::PathBuf;
 use std::sync::OnceLock;
-use tuner_host::plants::{load, PlantName};
+use tuner_host::evaluation::plants::{load, PlantName};
 
 /// The reader takes a path, so each input goes through one file of this process.
 fn scratch() -> &'static PathBuf {
@@ -32,10 +32,15 @@ fuzz_target!(|data: &[u8]| {
     if std::fs::write(scratch(), text).is_err() {
         return;
     }
-    let Ok(mut plant) = load(name, Some(scratch())) else {
+    let Ok(mut plant) = load(name, Some(scratch().as_path())) else {
         return;
     };
-    for command in [(1.0, 1.0), (-1.0, 1.0), (1.0e6, -1.0e6), (f32::MAX, f32::MIN)] {
+    for command in [
+        (1.0, 1.0),
+        (-1.0, 1.0),
+        (1.0e6, -1.0e6),
+        (f32::MAX, f32::MIN),
+    ] {
         plant.step(Twist::new(command.0, command.1));
     }
     // A short episode: the longest plants (65 535 substeps) stay fast enough to fuzz.

@@ -43,6 +43,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod conditions;
 pub mod controller_setup;
 mod dead_time;
 mod delay;
@@ -60,6 +61,7 @@ pub mod route;
 mod sopdt;
 mod words;
 
+pub use conditions::{ConditionBounds, Conditions, Terrain};
 pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
     run_episode, run_episode_carry_over, run_episode_observed, run_episodes, EpisodeReport,

@@ -57,10 +57,27 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
     let mut lines = one.lines();
     assert_eq!(
         lines.next(),
-        Some("algorithm,seed,evaluations,kp_linear,ki_linear,kd_linear,kp_angular,ki_angular,kd_angular,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,ae_unseen_linear,ae_unseen_angular,wall_s")
+        Some("algorithm,init,seed,evaluations,kp_linear,ki_linear,kd_linear,kp_angular,ki_angular,kd_angular,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,ae_unseen_linear,ae_unseen_angular,\
+              train_ae_after_25,train_ae_after_50,train_ae_after_100,train_ae_after_200,\
+              train_ae_after_400,train_ae_after_1000,train_ae_after_2000,wall_s")
     );
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 7 * 2);
+    let full: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(full.len(), 7 * 2);
+    for row in &full {
+        assert_eq!(row.len(), 24);
+        let takes_init = matches!(row[0], "ga" | "pso" | "ep-plus");
+        assert_eq!(row[1], if takes_init { "uniform" } else { "" });
+    }
+    // Without `init` and the anytime columns (tests/budget.rs checks those).
+    let rows: Vec<Vec<&str>> = full
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            r.drain(16..23);
+            r.remove(1);
+            r
+        })
+        .collect();
     let names = [
         "ep",
         "ga",
