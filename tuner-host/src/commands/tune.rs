@@ -336,7 +336,11 @@ pub fn command_with(
             "interrupted before the first generation; nothing written",
         ));
     };
-    let verdict = verdict::judge(&reporter, &result.config, &baseline_command(args));
+    let verdict = verdict::judge(
+        &reporter,
+        &result.config,
+        &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
+    );
     let refused = args.strict && !verdict.warnings.is_empty();
     run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
     let run = report::Run {

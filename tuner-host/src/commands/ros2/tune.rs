@@ -245,6 +245,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         experiment: None,
         algorithm: args.algorithm,
         budget: Some(args.budget),
+        // The live robot's search starts as the offline default does (uniform).
+        init: None,
         objective: ObjectiveArgs {
             fitness: FitnessKind::Ae,
             robust: 0,

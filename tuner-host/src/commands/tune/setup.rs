@@ -1,20 +1,25 @@
 //! What a tuning run sets up around the search: the paper's experiment presets, the
 //! progress bar, and the SIMC baseline's command line that the verdict names.
 
-use super::TuneArgs;
+use crate::evaluation::plants::PlantName;
 use crate::evaluation::ScalarKind;
 use crate::search::ep::Mutation;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
+use std::path::Path;
 
-/// The command that runs the SIMC baseline on the same plant and scalar as `args`.
-pub(super) fn baseline_command(args: &TuneArgs) -> String {
-    let mut command = format!("tuner-host --algorithm simc --plant {}", args.plant.name());
-    if let Some(config) = &args.plant_config {
+/// The command that runs the SIMC baseline on the same plant and scalar.
+pub(super) fn baseline_command(
+    plant: PlantName,
+    plant_config: Option<&Path>,
+    scalar: ScalarKind,
+) -> String {
+    let mut command = format!("tuner-host --algorithm simc --plant {}", plant.name());
+    if let Some(config) = plant_config {
         command.push_str(&format!(" --plant-config {}", config.display()));
     }
-    if args.scalar != ScalarKind::F32 {
-        command.push_str(&format!(" --scalar {}", args.scalar.name()));
+    if scalar != ScalarKind::F32 {
+        command.push_str(&format!(" --scalar {}", scalar.name()));
     }
     command
 }
