@@ -2,7 +2,7 @@
 //! turning every error into one line on stderr and an exit code (2 for usage errors, 1 for
 //! anything else, 130 on Ctrl-C).
 
-use crate::commands::{compare, evaluate, plant, tune};
+use crate::commands::{compare, evaluate, identify, plant, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -36,6 +36,9 @@ pub enum Command {
     /// Plant presets: `plant show <preset>` prints its parameters as a `--plant-config`
     /// file.
     Plant(plant::PlantArgs),
+    /// Fit a plant model (`fopdt`, `sopdt`, `husky`) to a log of your robot (CSV or ROS 2
+    /// bag) and write it as a `--plant-config` file.
+    Identify(identify::IdentifyArgs),
 }
 
 /// Entry point: parses `std::env::args`, runs, and returns the exit code.
@@ -55,6 +58,7 @@ pub fn main() -> ExitCode {
         Some(Command::Evaluate(args)) => evaluate::command(&args),
         Some(Command::Compare(args)) => compare::command(&args),
         Some(Command::Plant(args)) => plant::command(&args),
+        Some(Command::Identify(args)) => identify::command(&args),
         None => tune::command(&cli.tune, &command_line),
     };
     match result {

@@ -1,10 +1,11 @@
 //! The subcommands, one file each, its options (clap `Args`) beside the code that runs
-//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`]. Each returns an
+//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`]. Each returns an
 //! exit code or a [`crate::failure::Failure`]; [`crate::cli`] dispatches to them.
 //!
 //! A new subcommand is one file here and one variant of [`crate::cli::Command`].
 
 pub mod compare;
 pub mod evaluate;
+pub mod identify;
 pub mod plant;
 pub mod tune;

@@ -4,7 +4,7 @@
 //! and every key must have a comment here: a parameter added to plant-model without one
 //! is an error, not a silently undocumented key.
 
-use super::plants::{FopdtConfig, PlantName};
+use super::plants::{FopdtConfig, PlantName, SopdtConfig};
 use plant_model::{HuskyParams, MorseLikeParams, MAX_EXTRA_DELAY_SAMPLES};
 use std::fmt::Write as _;
 use toml::{Table, Value};
@@ -56,7 +56,14 @@ const NOISE: &[Key] = &[
 const FOPDT: &[Key] = &[
     ("gain", "Static gain K, output unit per command unit (finite; may be negative or 0). Textbook default."),
     ("time_constant_s", "Time constant, s (> 0). Textbook default."),
-    ("dead_time_s", "Dead time, s: a whole number of 0.02 s samples, at most 63 samples. Textbook default (two samples)."),
+    ("dead_time_s", "Dead time, s: 0 to 63 samples of 0.02 s (1.26 s), fractions of a sample included (exact for the held command). Textbook default (two samples)."),
+];
+
+const SOPDT: &[Key] = &[
+    ("gain", "Static gain K, output unit per command unit (finite; may be negative or 0). Textbook default."),
+    ("time_constant_s", "First time constant, s (> 0). The fopdt default."),
+    ("time_constant2_s", "Second time constant, s (>= 0; 0 makes the channel first order). Default: a faster lag, an actuator's or a filter's."),
+    ("dead_time_s", "Dead time, s: 0 to 63 samples of 0.02 s (1.26 s), fractions of a sample included (exact for the held command). Textbook default (two samples)."),
 ];
 
 /// A value as TOML, floats in their shortest round-trip `f32` form (every parameter is an
@@ -149,8 +156,20 @@ pub fn default_toml(preset: PlantName) -> Result<String, String> {
             out.push_str("# Additive white Gaussian noise on the measured velocities (off by default).\n[noise]\n");
             write_keys(&mut out, &sub_table(&table, "noise")?, NOISE, &[])?;
         }
-        PlantName::Fopdt => {
-            let table = serialize(Value::try_from(FopdtConfig::default()))?;
+        PlantName::Fopdt | PlantName::Sopdt => {
+            let (table, keys, order) = if preset == PlantName::Fopdt {
+                (
+                    serialize(Value::try_from(FopdtConfig::default()))?,
+                    FOPDT,
+                    "first order plus dead time",
+                )
+            } else {
+                (
+                    serialize(Value::try_from(SopdtConfig::default()))?,
+                    SOPDT,
+                    "two lags plus dead time",
+                )
+            };
             write_keys(&mut out, &table, &[], &["linear", "angular"])?;
             for (channel, what) in [
                 ("linear", "command to linear velocity"),
@@ -158,9 +177,9 @@ pub fn default_toml(preset: PlantName) -> Result<String, String> {
             ] {
                 let _ = writeln!(
                     out,
-                    "# The {channel} channel's first order plus dead time, {what}.\n[{channel}]"
+                    "# The {channel} channel's {order}, {what}.\n[{channel}]"
                 );
-                write_keys(&mut out, &sub_table(&table, channel)?, FOPDT, &[])?;
+                write_keys(&mut out, &sub_table(&table, channel)?, keys, &[])?;
             }
         }
     }

@@ -1,7 +1,9 @@
 //! Choosing a plant preset on the command line and loading its parameters from TOML.
 
 use crate::failure::Failure;
-use plant_model::{AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams};
+use plant_model::{
+    AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, Sopdt, SopdtParams,
+};
 use std::path::Path;
 
 /// The plant-model presets.
@@ -13,23 +15,32 @@ pub enum PlantName {
     MorseLike,
     /// First order plus dead time per channel.
     Fopdt,
+    /// Second order (two lags) plus dead time per channel.
+    Sopdt,
 }
 
 impl PlantName {
+    /// Every preset.
+    pub const ALL: [PlantName; 4] = [
+        PlantName::Husky,
+        PlantName::MorseLike,
+        PlantName::Fopdt,
+        PlantName::Sopdt,
+    ];
+
     /// The preset name, as in `PLANT` and in `plant_model::AnyPlant::name`.
     pub fn name(self) -> &'static str {
         match self {
             PlantName::Husky => "husky",
             PlantName::MorseLike => "morse-like",
             PlantName::Fopdt => "fopdt",
+            PlantName::Sopdt => "sopdt",
         }
     }
 
     /// The preset called `name`.
     pub fn from_name(name: &str) -> Option<Self> {
-        [PlantName::Husky, PlantName::MorseLike, PlantName::Fopdt]
-            .into_iter()
-            .find(|p| p.name() == name)
+        Self::ALL.into_iter().find(|p| p.name() == name)
     }
 }
 
@@ -39,6 +50,14 @@ impl PlantName {
 pub(super) struct FopdtConfig {
     linear: FopdtParams,
     angular: FopdtParams,
+}
+
+/// `--plant-config` for `sopdt`: one table per channel.
+#[derive(Debug, Default, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub(super) struct SopdtConfig {
+    linear: SopdtParams,
+    angular: SopdtParams,
 }
 
 fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Failure> {
@@ -89,6 +108,11 @@ pub fn load(name: PlantName, config: Option<&Path>) -> Result<AnyPlant, Failure>
                 config.map_or_else(|| Ok(FopdtConfig::default()), read_toml)?;
             AnyPlant::Fopdt(Fopdt::new(params.linear, params.angular).map_err(bad)?)
         }
+        PlantName::Sopdt => {
+            let params: SopdtConfig =
+                config.map_or_else(|| Ok(SopdtConfig::default()), read_toml)?;
+            AnyPlant::Sopdt(Sopdt::new(params.linear, params.angular).map_err(bad)?)
+        }
     })
 }
 
@@ -99,11 +123,11 @@ mod tests {
 
     #[test]
     fn every_name_is_the_plant_model_preset_of_that_name() {
-        for name in [PlantName::Husky, PlantName::MorseLike, PlantName::Fopdt] {
+        for name in PlantName::ALL {
             let plant = AnyPlant::preset(name.name()).expect("a preset of that name");
             assert_eq!(plant.name(), name.name());
             assert_eq!(PlantName::from_name(name.name()), Some(name));
         }
-        assert_eq!(AnyPlant::PRESETS.len(), 3);
+        assert_eq!(AnyPlant::PRESETS.len(), PlantName::ALL.len());
     }
 }

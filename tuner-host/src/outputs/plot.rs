@@ -5,7 +5,9 @@
 //!   min–median–max;
 //! - `step.svg`: desired against measured velocity on the train and test routes, the
 //!   command on a second axis, rise time, overshoot and steady-state error marked;
-//! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`).
+//! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`);
+//! - `identify.svg`: measured against simulated velocity of an identified model, the
+//!   held-out part shaded (`tuner-host identify --plot`).
 //!
 //! Every figure is rendered into a string with plotters' SVG backend and written
 //! atomically. Text is measured with the DejaVu Sans the crate carries (registered with
@@ -18,10 +20,12 @@ mod axis;
 mod canvas;
 mod compare;
 mod generations;
+mod identify;
 mod step;
 
 pub use compare::{compare_svg, compare_svg_string};
 pub use generations::{ae_svg, params_svg};
+pub use identify::identify_svg;
 pub use step::{step_svg, StepPanel};
 
 pub use canvas::PlotError;

@@ -1,0 +1,86 @@
+//! `tuner-host identify`: a robot's log (CSV or ROS 2 bag) to a plant model, SPEC §7.
+//!
+//! Prints one line per channel (`channel=... model=... fit_percent=...`), then
+//! `plant=<preset> config=<PLANT.toml>`; warnings go to stderr as `warning: ...`. A bad log
+//! is one line and exit 1, and nothing is written.
+
+use crate::failure::{print_stdout, Failure};
+use crate::identify::log::{Log, Topics};
+use crate::identify::{self, ModelKind};
+use crate::outputs::atomic::{check_writable_file, write_text};
+use crate::outputs::plot;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Options of `identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// The log: a CSV file (columns t, command_linear, command_angular, measured_linear,
+    /// measured_angular) or a ROS 2 bag (`.mcap`).
+    #[arg(long, value_name = "FILE")]
+    pub log: PathBuf,
+    /// The model to fit: `fopdt` and `sopdt` per channel, `husky` the Husky preset's physics
+    /// with motor, mass, friction and delay fitted.
+    #[arg(long, value_enum, default_value_t = ModelKind::Fopdt)]
+    pub model: ModelKind,
+    /// Fraction of the log held out (at its end) to score `fit_percent` on.
+    #[arg(long, value_name = "F", default_value_t = 0.3)]
+    pub validation: f64,
+    /// Where to write the plant parameters (the `--plant-config` file).
+    #[arg(long, value_name = "PLANT.toml", default_value = "plant.toml")]
+    pub out: PathBuf,
+    /// Also draw `identify.svg` beside the `--out` file: measured against simulated, both
+    /// channels, the held-out part shaded.
+    #[arg(long)]
+    pub plot: bool,
+    /// Bag topic of the commands (`geometry_msgs/msg/Twist` or `TwistStamped`).
+    #[arg(long, value_name = "TOPIC", default_value = "/cmd_vel")]
+    pub command_topic: String,
+    /// Bag topic of the measurements (`nav_msgs/msg/Odometry`).
+    #[arg(long, value_name = "TOPIC", default_value = "/odom")]
+    pub odometry_topic: String,
+}
+
+/// Runs `identify`.
+///
+/// # Errors
+/// A bad `--validation` or output path (usage, exit 2), a bad log or a failed fit (exit 1).
+pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
+    if !(args.validation > 0.0 && args.validation < 1.0) {
+        return Err(Failure::usage(format!(
+            "--validation {}: must be between 0 and 1 (exclusive)",
+            args.validation
+        )));
+    }
+    check_writable_file(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
+    let figure = args
+        .out
+        .parent()
+        .map_or_else(|| PathBuf::from("identify.svg"), |d| d.join("identify.svg"));
+    let topics = Topics {
+        command: args.command_topic.clone(),
+        odometry: args.odometry_topic.clone(),
+    };
+    let log = Log::read(&args.log, &topics).map_err(Failure::new)?;
+    let id = identify::identify(&log, args.model, args.validation).map_err(Failure::new)?;
+    // Everything that can fail before a file is written has: draw first, then write both.
+    let svg = if args.plot {
+        Some(plot::identify_svg(&log, &id).map_err(Failure::new)?)
+    } else {
+        None
+    };
+    for warning in &id.warnings {
+        eprintln!("warning: {warning}");
+    }
+    write_text(&args.out, &id.toml).map_err(Failure::new)?;
+    if let Some(svg) = svg {
+        write_text(&figure, &svg).map_err(Failure::new)?;
+    }
+    print_stdout(&format!(
+        "{}plant={} config={}\n",
+        identify::lines(&id),
+        id.model.name(),
+        args.out.display()
+    ))?;
+    Ok(0)
+}
