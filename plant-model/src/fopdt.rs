@@ -88,6 +88,7 @@ impl Channel {
         })
     }
 
+    #[inline]
     fn step(&mut self, u: f32) -> f32 {
         self.history.push(u);
         let whole = self.history.back(self.dead_time.whole);
@@ -153,6 +154,7 @@ impl Plant for Fopdt {
         self.noise.reset();
     }
 
+    #[inline]
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
         let y = Twist::new(
             self.linear.step(command.linear),

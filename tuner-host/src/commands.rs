@@ -1,5 +1,10 @@
 //! The subcommands, one file each, its options (clap `Args`) beside the code that runs
+<<<<<<< HEAD
 //! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`]. Each returns an
+=======
+//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], and
+//! with feature `ros2`, `ros2` (`robot`, `evaluate`, `tune` on a live robot). Each returns an
+>>>>>>> main
 //! exit code or a [`crate::failure::Failure`]; [`crate::cli`] dispatches to them.
 //!
 //! A new subcommand is one file here and one variant of [`crate::cli::Command`].
@@ -8,4 +13,6 @@ pub mod compare;
 pub mod evaluate;
 pub mod identify;
 pub mod plant;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod tune;

@@ -6,10 +6,10 @@ use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::failure::{print_stdout, Failure};
 use crate::outputs::atomic as output;
-use crate::outputs::{report, run_files};
+use crate::outputs::{emit, report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
-use crate::search::{Algorithm, Limits, SearchBox};
+use crate::search::{Algorithm, Init, Limits, SearchBox};
 use crate::verdict;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -37,6 +37,11 @@ pub struct TuneArgs {
     /// limit), 2000 for the others (experiment 3's 100 × 20).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub budget: Option<u64>,
+    /// First generation of ep-plus, ga and pso: `uniform` in the search box, or `simc`:
+    /// around the SIMC gains of a step test on the plant (its 3 evaluations count against
+    /// the budget). Default: uniform.
+    #[arg(long, value_enum, value_name = "INIT")]
+    pub init: Option<Init>,
     /// Training objective (reported AEs are always the paper's, nominal plant, from rest).
     #[command(flatten)]
     pub objective: ObjectiveArgs,
@@ -132,6 +137,29 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 /// # Errors
 /// Bad flags (usage), unreadable plant parameters, or an output that cannot be written.
 pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
+    command_with(args, command_line, None).map(|(code, _)| code)
+}
+
+/// Episodes scored elsewhere than on the plant model: a live robot (`ros2 tune`). The
+/// plant model (`--plant`) still sets the controller setup and the reported AE lines,
+/// so the gains file stays reproducible by `evaluate` and the firmware.
+pub struct External<'a> {
+    /// Scores each genome (in order, one episode at a time).
+    pub objective: &'a mut (dyn Objective + Send),
+    /// The stop flag the caller's Ctrl-C handler sets (a process has one handler).
+    pub stop: Arc<AtomicBool>,
+}
+
+/// [`command`], optionally on an [`External`] objective; also returns the run's result
+/// (`None` if not even one generation was scored).
+///
+/// # Errors
+/// As [`command`].
+pub fn command_with(
+    args: &TuneArgs,
+    command_line: &str,
+    external: Option<External<'_>>,
+) -> Result<(u8, Option<run::RunResult>), Failure> {
     let experiment = args.experiment.unwrap_or(3);
     let (preset_mutation, preset_population) = preset(experiment);
     let algorithm = args.algorithm;
@@ -142,6 +170,13 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             algorithm.name()
         )));
     }
+    if args.init.is_some() && !algorithm.takes_init() {
+        return Err(Failure::usage(format!(
+            "--init applies to --algorithm ep-plus, ga and pso, not {}",
+            algorithm.name()
+        )));
+    }
+    let init = args.init.unwrap_or(algorithm.default_init());
     if args.carry_over && !args.objective.is_paper() {
         return Err(Failure::usage(
             "--carry-over works with the paper's objective only (--fitness ae, no --robust, --route-set train)",
@@ -162,6 +197,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     // Validate every output path before spending any time.
     if let Some(path) = &args.emit {
         output::check_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+        // The C library runs DualPid<f32>: a header cannot hold fixed-point gains.
+        if emit::Form::of(path) == emit::Form::C && args.scalar != ScalarKind::F32 {
+            return Err(Failure::usage(format!(
+                "--emit {}: a C header holds an f32 configuration (pid-nostd-ffi); use --scalar f32, or a .rs file for {}",
+                path.display(),
+                args.scalar.name()
+            )));
+        }
         // The gains file names its plant by preset only (firmware cannot read TOML), so
         // its AE lines could not be reproduced by `evaluate` or the firmware.
         if let Some(config) = &args.plant_config {
@@ -229,6 +272,10 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         if let Some(b) = budget {
             description.push_str(&format!(" budget={b}"));
         }
+        // Named only when not uniform, so files from before `--init` stay byte-equal.
+        if init != Init::Uniform {
+            description.push_str(&format!(" init={}", init.name()));
+        }
     }
     let population = if is_ep {
         population
@@ -261,25 +308,30 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             settings.algorithm
         ))?;
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second handler cannot be installed in the same process (tests); ignore that.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
     let reporter = ClosedLoop::new(plant, args.scalar);
-    let mut objective: Box<dyn Objective + Send> = if args.objective.is_paper() {
-        Box::new(Evaluator::new(
-            plant,
-            Route::train(),
-            args.scalar,
-            args.carry_over,
-        ))
-    } else {
-        args.objective.build(&plant, args.scalar)?
+    let mut own: Box<dyn Objective + Send>;
+    let (stop, objective): (Arc<AtomicBool>, &mut (dyn Objective + Send)) = match external {
+        Some(e) => (e.stop, e.objective),
+        None => {
+            let stop = Arc::new(AtomicBool::new(false));
+            let flag = Arc::clone(&stop);
+            // A second handler cannot be installed in the same process (tests); ignore that.
+            let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+            own = if args.objective.is_paper() {
+                Box::new(Evaluator::new(
+                    plant,
+                    Route::train(),
+                    args.scalar,
+                    args.carry_over,
+                ))
+            } else {
+                args.objective.build(&plant, args.scalar)?
+            };
+            (stop, own.as_mut())
+        }
     };
     let mut optimizer = algorithm
-        .build(ep_settings, SearchBox::default(), &plant)
+        .build_with(ep_settings, SearchBox::default(), &plant, init)
         .map_err(Failure::new)?;
     let limits = Limits {
         generations,
@@ -294,7 +346,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             &settings,
             limits,
             optimizer.as_mut(),
-            objective.as_mut(),
+            &mut *objective,
             &reporter,
             &stop,
             &mut |_, generation| {
@@ -367,10 +419,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     }
     if result.interrupted {
         eprintln!(
-            "tuner-host: interrupted after {} generations; the outputs cover those",
-            result.history.len()
+            "tuner-host: interrupted after {} generations; the outputs cover those{}",
+            result.history.len(),
+            args.emit.as_ref().map_or_else(String::new, |p| format!(
+                "; --emit skipped ({} not written): an interrupted run's best is not its result",
+                p.display()
+            ))
         );
-        return Ok(130);
+        return Ok((130, Some(result)));
     }
-    Ok(0)
+    Ok((0, Some(result)))
 }

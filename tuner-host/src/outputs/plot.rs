@@ -6,6 +6,8 @@
 //! - `step.svg`: desired against measured velocity on the train and test routes, the
 //!   command on a second axis, rise time, overshoot and steady-state error marked;
 //! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`);
+//! - `convergence.svg`: the best train AE against evaluations per algorithm, median and
+//!   interquartile band over seeds, classical rules as markers (`tuner-host compare`);
 //! - `identify.svg`: measured against simulated velocity of an identified model, the
 //!   held-out part shaded (`tuner-host identify --plot`).
 //!
@@ -19,11 +21,15 @@
 mod axis;
 mod canvas;
 mod compare;
+mod convergence;
 mod generations;
 mod identify;
 mod step;
 
 pub use compare::{compare_svg, compare_svg_string};
+pub use convergence::{
+    convergence_svg, convergence_svg_string, ConvergenceCurve, ConvergenceMarker,
+};
 pub use generations::{ae_svg, params_svg};
 pub use identify::identify_svg;
 pub use step::{step_svg, StepPanel};

@@ -84,6 +84,10 @@ pub fn search(
             break;
         }
         let fitness = objective.evaluate(&batch);
+        if !objective.complete() {
+            interrupted = true;
+            break;
+        }
         evaluations += batch.len();
         optimizer.tell(&batch, &fitness);
         let (best, best_so_far) = optimizer.best()?;

@@ -1,0 +1,269 @@
+//! The live loop: the controller in the loop with a robot on the ROS graph, paced by the
+//! odometry it sends — one command per odometry message.
+//!
+//! The robot is seen as a [`plant_model::Plant`]: `step(u)` publishes the command built
+//! from `u` and returns the next odometry. So a live episode runs through the same
+//! `run_episode_carry_over` as an offline one (same order of operations, same metrics),
+//! and in lockstep against `ros2 robot` it is the offline episode, bit for bit.
+//!
+//! Every way out of an episode (done, aborted, odometry timeout, Ctrl-C, a DDS error)
+//! publishes a zero command.
+
+mod episode;
+
+pub use episode::{End, Episode};
+
+use super::link::{self, CommandPublisher, Participant, Topics};
+use super::msg::{self, Odometry, Time};
+use super::safety::{self, CommandLimits};
+use super::wait::{Wait, Waiter};
+use pid_nostd::Twist;
+use ros2_client::Subscription;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+/// No odometry for this long stops the robot and the run (SPEC §8).
+pub const ODOMETRY_TIMEOUT: Duration = Duration::from_millis(500);
+
+/// How long to wait for the first odometry message: DDS discovery takes a moment.
+pub const DISCOVERY_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// Odometry messages in a row that must come one at a time, a period apart, before the
+/// first real-time episode starts (0.2 s).
+const FRESH_MESSAGES: usize = 10;
+
+/// The periods that count as "a period apart": 10 to 30 ms.
+const FRESH_PERIOD: (Duration, Duration) = (Duration::from_millis(10), Duration::from_millis(30));
+
+/// In lockstep, the most periods to wait at rest for speeds of exactly zero (5 s of
+/// simulated time).
+const LOCKSTEP_SETTLE_PERIODS: usize = 250;
+
+/// How the live loop runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopSettings {
+    /// The robot advances one period per command and stamps odometry with simulated time
+    /// (`ros2 robot --lockstep`, a paused-stepping simulator).
+    pub lockstep: bool,
+    /// Velocity and acceleration limits of the command.
+    pub limits: CommandLimits,
+    /// `--abort-error`: abort an episode whose error stays above this for 1 s.
+    pub abort_error: f32,
+}
+
+/// The robot as the tuner sees it: commands out, odometry in.
+pub struct Robot {
+    // Declared first so that it is dropped last: the endpoints belong to it.
+    commands: CommandPublisher,
+    odometry: Subscription<Odometry>,
+    waiter: Waiter,
+    topics: Topics,
+    settings: LoopSettings,
+    /// The last odometry taken: its stamp and when it came.
+    last: Option<(Time, Instant)>,
+    /// The robot's command subscription has matched our publisher (commands arrive).
+    heard: bool,
+    /// Odometry messages in a row that came live (see [`Robot::count_fresh`]).
+    fresh: usize,
+    /// Commands published so far.
+    sent: std::cell::Cell<u64>,
+    participant: Participant,
+}
+
+impl std::fmt::Debug for Robot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Robot")
+            .field("topics", &self.topics)
+            .finish_non_exhaustive()
+    }
+}
+
+/// When the first odometry came (`at` if this is it).
+fn first_at(first: &mut Option<Instant>, at: Instant) -> Instant {
+    *first.get_or_insert(at)
+}
+
+/// The measured velocity of an odometry message, as the controller's `f32`s.
+pub fn measurement(odom: &Odometry) -> Twist<f32> {
+    let (linear, angular) = odom.planar_velocity();
+    // f32 → f64 → f32 is exact, so a robot that publishes f32 values (ros2 robot) is read
+    // back exactly; a real robot's f64 values are rounded once, as firmware would.
+    Twist::new(linear as f32, angular as f32)
+}
+
+impl Robot {
+    /// Joins the robot's domain and opens its topics.
+    ///
+    /// # Errors
+    /// DDS could not start or refused a topic.
+    pub fn connect(topics: Topics, settings: LoopSettings) -> Result<Self, String> {
+        let mut participant = Participant::join(topics.domain_id, "evopid_tuner")?;
+        let commands = CommandPublisher::new(&mut participant, &topics)?;
+        let odometry = participant.subscription(&topics.odom, "nav_msgs", "Odometry")?;
+        let waiter = Waiter::for_odometry(&odometry)?;
+        Ok(Self {
+            commands,
+            odometry,
+            waiter,
+            topics,
+            settings,
+            last: None,
+            heard: false,
+            fresh: 0,
+            sent: std::cell::Cell::new(0),
+            participant,
+        })
+    }
+
+    /// The topics.
+    pub fn topics(&self) -> &Topics {
+        &self.topics
+    }
+
+    /// The stamp of a command sent now, in the robot's clock (which may be simulated
+    /// time, or another machine's): the last odometry's stamp, plus in real time the
+    /// time since it came. Wall time only before any odometry.
+    fn stamp_now(&self) -> Time {
+        match (self.settings.lockstep, self.last) {
+            (true, Some((stamp, _))) => stamp,
+            (false, Some((stamp, at))) => {
+                let since = u64::try_from(at.elapsed().as_nanos()).unwrap_or(0);
+                Time::from_nanos(stamp.as_nanos().saturating_add(since))
+            }
+            (_, None) => Time::from_nanos(link::wall_time_ns()),
+        }
+    }
+
+    /// Publishes the velocity command `command`.
+    ///
+    /// # Errors
+    /// DDS could not write it.
+    pub fn send(&self, command: Twist<f32>) -> Result<Time, String> {
+        let stamp = self.stamp_now();
+        self.commands.publish(
+            stamp,
+            msg::Twist::planar(f64::from(command.linear), f64::from(command.angular)),
+        )?;
+        self.sent.set(self.sent.get() + 1);
+        Ok(stamp)
+    }
+
+    /// Publishes a zero command; failures are ignored (this is the way out already).
+    pub fn stop(&self) {
+        let _ = self.send(Twist::new(0.0, 0.0));
+        // Twice: a reliable writer retransmits, but a reader that matched late may have
+        // missed the first.
+        let _ = self.send(Twist::new(0.0, 0.0));
+    }
+
+    /// The next odometry message with a newer stamp than the last one, or how the wait
+    /// ended. An odometry with the stamp already seen means a lockstep robot still waits
+    /// for the answer: `resend` is published again.
+    fn next_odometry(
+        &mut self,
+        timeout: Duration,
+        stop: &AtomicBool,
+        resend: Option<Twist<f32>>,
+        skipped: &mut usize,
+    ) -> Result<Wait<Odometry>, String> {
+        let start = self.last.map_or_else(Instant::now, |(_, at)| at);
+        let deadline = start + timeout;
+        loop {
+            let odometry = &self.odometry;
+            let got = self.waiter.wait(deadline, stop, skipped, || {
+                odometry
+                    .take()
+                    .map(|o| o.map(|(m, _)| m))
+                    .map_err(|e| format!("cannot read odometry: {e:?}"))
+            })?;
+            match got {
+                Wait::Got(odom, at) => {
+                    let stamp = odom.header.stamp;
+                    if let Some((last, _)) = self.last {
+                        if stamp <= last {
+                            if let (true, Some(c)) = (self.settings.lockstep, resend) {
+                                self.send(c)?;
+                            }
+                            continue;
+                        }
+                    }
+                    self.last = Some((stamp, at));
+                    return Ok(Wait::Got(odom, at));
+                }
+                other => return Ok(other),
+            }
+        }
+    }
+
+    /// Waits for the first odometry and for the robot to subscribe our commands, then
+    /// until the robot is at rest (in lockstep: exactly still, for at most
+    /// 5 s of simulated time), publishing a zero command for each odometry message
+    /// meanwhile. Returns the odometry at rest.
+    ///
+    /// # Errors
+    /// The end to report: no odometry (within [`DISCOVERY_TIMEOUT`] for the first
+    /// message, [`ODOMETRY_TIMEOUT`] after), Ctrl-C or a DDS failure.
+    pub fn wait_for_rest(&mut self, stop: &AtomicBool) -> Result<(Odometry, Instant), End> {
+        let mut first = None;
+        let mut resting = 0usize;
+        loop {
+            // Until the robot hears us, a lockstep robot only repeats its odometry: give
+            // discovery its time before calling the odometry lost.
+            let timeout = if self.heard && self.last.is_some() {
+                ODOMETRY_TIMEOUT
+            } else {
+                DISCOVERY_TIMEOUT
+            };
+            let zero = Twist::new(0.0, 0.0);
+            let previous_at = self.last.map(|(_, at)| at);
+            let mut skipped = 0;
+            match self.next_odometry(timeout, stop, Some(zero), &mut skipped) {
+                Ok(Wait::Got(odom, at)) => {
+                    if !self.heard {
+                        // Acknowledged zeros: the robot's reader knows our writer.
+                        self.heard = self.sent.get() > 0
+                            && self.participant.matched_readers(self.commands.guid()) > 0
+                            && self.commands.acknowledged();
+                        let since_first = at.duration_since(first_at(&mut first, at));
+                        if !self.heard && since_first > DISCOVERY_TIMEOUT {
+                            return Err(End::NotHeard);
+                        }
+                    }
+                    self.count_fresh(skipped, previous_at.map(|p| at.duration_since(p)));
+                    let y = measurement(&odom);
+                    resting = if safety::at_rest(y) { resting + 1 } else { 0 };
+                    // Lockstep time is cheap: wait for exact rest (a reset plant), so that
+                    // every episode starts from the same state, bounded for a simulator
+                    // whose speeds never reach zero.
+                    let settled = !self.settings.lockstep
+                        || (y.linear == 0.0 && y.angular == 0.0)
+                        || resting >= LOCKSTEP_SETTLE_PERIODS;
+                    if self.heard && self.live() && resting > 0 && settled {
+                        return Ok((odom, at));
+                    }
+                    self.send(zero).map_err(End::Failed)?;
+                }
+                Ok(Wait::Timeout) => return Err(End::Timeout),
+                Ok(Wait::Interrupted) => return Err(End::Interrupted),
+                Err(e) => return Err(End::Failed(e)),
+            }
+        }
+    }
+
+    /// Counts odometry messages that came one at a time about a period apart. A DDS
+    /// writer may replay its history to a reader that just matched (RustDDS does, faster
+    /// than real time and in bursts): those old messages must not start an episode.
+    fn count_fresh(&mut self, skipped: usize, period: Option<Duration>) {
+        let on_time = period.is_some_and(|p| p > FRESH_PERIOD.0 && p < FRESH_PERIOD.1);
+        if skipped == 0 && on_time {
+            self.fresh = self.fresh.saturating_add(1);
+        } else {
+            self.fresh = 0;
+        }
+    }
+
+    /// The odometry arrives live (always, in lockstep, where the robot waits for us).
+    fn live(&self) -> bool {
+        self.settings.lockstep || self.fresh >= FRESH_MESSAGES
+    }
+}
