@@ -36,16 +36,13 @@ pub enum Command {
     /// Plant presets: `plant show <preset>` prints its parameters as a `--plant-config`
     /// file.
     Plant(plant::PlantArgs),
-<<<<<<< HEAD
     /// Fit a plant model (`fopdt`, `sopdt`, `husky`) to a log of your robot (CSV or ROS 2
     /// bag) and write it as a `--plant-config` file.
     Identify(identify::IdentifyArgs),
-=======
     /// On a live ROS 2 robot or simulator (feature `ros2`): serve a plant as a robot,
     /// evaluate gains on it, tune on it.
     #[cfg(feature = "ros2")]
     Ros2(crate::commands::ros2::Ros2Args),
->>>>>>> main
 }
 
 /// Entry point: parses `std::env::args`, runs, and returns the exit code.
@@ -65,12 +62,9 @@ pub fn main() -> ExitCode {
         Some(Command::Evaluate(args)) => evaluate::command(&args),
         Some(Command::Compare(args)) => compare::command(&args),
         Some(Command::Plant(args)) => plant::command(&args),
-<<<<<<< HEAD
         Some(Command::Identify(args)) => identify::command(&args),
-=======
         #[cfg(feature = "ros2")]
         Some(Command::Ros2(args)) => crate::commands::ros2::command(&args, &command_line),
->>>>>>> main
         None => tune::command(&cli.tune, &command_line),
     };
     match result {

@@ -1,10 +1,6 @@
 //! The subcommands, one file each, its options (clap `Args`) beside the code that runs
-<<<<<<< HEAD
-//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`]. Each returns an
-=======
-//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], and
+//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`], and
 //! with feature `ros2`, `ros2` (`robot`, `evaluate`, `tune` on a live robot). Each returns an
->>>>>>> main
 //! exit code or a [`crate::failure::Failure`]; [`crate::cli`] dispatches to them.
 //!
 //! A new subcommand is one file here and one variant of [`crate::cli::Command`].

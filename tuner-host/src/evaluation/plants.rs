@@ -2,7 +2,8 @@
 
 use crate::failure::Failure;
 use plant_model::{
-    AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, Sopdt, SopdtParams,
+    AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, Sopdt,
+    SopdtParams,
 };
 use std::path::Path;
 

@@ -34,7 +34,10 @@ pub fn identify_svg(log: &Log, id: &Identification) -> Result<String, PlotError>
                 "linear",
                 "m/s",
                 &log.linear.measured,
-                id.simulated.iter().map(|s| f64::from(s.linear)).collect::<Vec<_>>(),
+                id.simulated
+                    .iter()
+                    .map(|s| f64::from(s.linear))
+                    .collect::<Vec<_>>(),
                 id.fit_percent.linear,
             ),
             (
@@ -90,7 +93,10 @@ pub fn identify_svg(log: &Log, id: &Identification) -> Result<String, PlotError>
             &[
                 (Key::Line(BLUE, 3), "measured"),
                 (Key::Line(VERMILLION, 1), "model, simulated from rest"),
-                (Key::Band(SKY_BLUE, 0.15), "held out (fit_percent scored here)"),
+                (
+                    Key::Band(SKY_BLUE, 0.15),
+                    "held out (fit_percent scored here)",
+                ),
             ],
         )
     })
