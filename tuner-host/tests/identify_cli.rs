@@ -1,0 +1,146 @@
+//! `tuner-host identify` end to end: the printed lines, the TOML the tuner reads back, the
+//! figure; and bad logs: exit 1, one line on stderr, no file written.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn tuner(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tuner-host"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn fixture() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/robot_fopdt.mcap")
+        .display()
+        .to_string()
+}
+
+#[test]
+fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = tuner(
+        &[
+            "identify",
+            "--log",
+            &fixture(),
+            "--out",
+            "robot.toml",
+            "--plot",
+        ],
+        dir.path(),
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 3, "{stdout}");
+    for (line, channel) in lines.iter().zip(["linear", "angular"]) {
+        let keys: Vec<&str> = line
+            .split(' ')
+            .map(|kv| kv.split('=').next().unwrap())
+            .collect();
+        assert_eq!(
+            keys,
+            [
+                "channel",
+                "model",
+                "gain",
+                "time_constant_s",
+                "dead_time_s",
+                "fit_percent"
+            ],
+            "{line}"
+        );
+        assert!(
+            line.starts_with(&format!("channel={channel} model=fopdt ")),
+            "{line}"
+        );
+    }
+    assert_eq!(lines[2], "plant=fopdt config=robot.toml");
+    let svg = std::fs::read_to_string(dir.path().join("identify.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("held out"));
+    // The file is a --plant-config the tuner accepts for the preset.
+    let o = tuner(
+        &[
+            "--algorithm",
+            "simc",
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "robot.toml",
+            "--out",
+            "run",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn bad_logs_exit_1_with_one_line_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good_rows: String = (0..400)
+        .map(|k| {
+            format!(
+                "{},{},0.1,0,0\n",
+                k as f64 * 0.02,
+                if k < 200 { 0.0 } else { 1.0 }
+            )
+        })
+        .collect();
+    std::fs::write(
+        dir.path().join("no_column.csv"),
+        format!("t,command_linear,command_angular,measured_linear\n{good_rows}"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("no_excitation.csv"),
+        format!("t,command_linear,command_angular,measured_linear,measured_angular\n{good_rows}"),
+    )
+    .unwrap();
+    for (args, wanted) in [
+        (
+            vec!["--log", "no_column.csv"],
+            "no column `measured_angular`",
+        ),
+        (
+            vec!["--log", "no_excitation.csv"],
+            "command_angular never changes",
+        ),
+        (vec!["--log", "missing.csv"], "missing.csv"),
+        (
+            vec!["--log", &fixture(), "--command-topic", "/robot/cmd_vel"],
+            "/odom [nav_msgs/msg/Odometry]",
+        ),
+    ] {
+        let mut full = vec!["identify", "--out", "plant.toml", "--plot"];
+        full.extend(args.iter().copied());
+        let o = tuner(&full, dir.path());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(wanted), "{args:?}: {err}");
+        assert!(!dir.path().join("plant.toml").exists(), "{args:?}");
+        assert!(!dir.path().join("identify.svg").exists(), "{args:?}");
+    }
+}
