@@ -2,7 +2,7 @@
 //! turning every error into one line on stderr and an exit code (2 for usage errors, 1 for
 //! anything else, 130 on Ctrl-C).
 
-use crate::commands::{compare, evaluate, plant, tune};
+use crate::commands::{compare, evaluate, identify, plant, tune};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -36,6 +36,9 @@ pub enum Command {
     /// Plant presets: `plant show <preset>` prints its parameters as a `--plant-config`
     /// file.
     Plant(plant::PlantArgs),
+    /// Fit a plant model (`fopdt`, `sopdt`, `husky`) to a log of your robot (CSV or ROS 2
+    /// bag) and write it as a `--plant-config` file.
+    Identify(identify::IdentifyArgs),
     /// On a live ROS 2 robot or simulator (feature `ros2`): serve a plant as a robot,
     /// evaluate gains on it, tune on it.
     #[cfg(feature = "ros2")]
@@ -59,6 +62,7 @@ pub fn main() -> ExitCode {
         Some(Command::Evaluate(args)) => evaluate::command(&args),
         Some(Command::Compare(args)) => compare::command(&args),
         Some(Command::Plant(args)) => plant::command(&args),
+        Some(Command::Identify(args)) => identify::command(&args),
         #[cfg(feature = "ros2")]
         Some(Command::Ros2(args)) => crate::commands::ros2::command(&args, &command_line),
         None => tune::command(&cli.tune, &command_line),

@@ -1,5 +1,5 @@
 //! The subcommands, one file each, its options (clap `Args`) beside the code that runs
-//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], and
+//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`], and
 //! with feature `ros2`, `ros2` (`robot`, `evaluate`, `tune` on a live robot). Each returns an
 //! exit code or a [`crate::failure::Failure`]; [`crate::cli`] dispatches to them.
 //!
@@ -7,6 +7,7 @@
 
 pub mod compare;
 pub mod evaluate;
+pub mod identify;
 pub mod plant;
 #[cfg(feature = "ros2")]
 pub mod ros2;

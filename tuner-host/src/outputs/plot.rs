@@ -7,7 +7,9 @@
 //!   command on a second axis, rise time, overshoot and steady-state error marked;
 //! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`);
 //! - `convergence.svg`: the best train AE against evaluations per algorithm, median and
-//!   interquartile band over seeds, classical rules as markers (`tuner-host compare`).
+//!   interquartile band over seeds, classical rules as markers (`tuner-host compare`);
+//! - `identify.svg`: measured against simulated velocity of an identified model, the
+//!   held-out part shaded (`tuner-host identify --plot`).
 //!
 //! Every figure is rendered into a string with plotters' SVG backend and written
 //! atomically. Text is measured with the DejaVu Sans the crate carries (registered with
@@ -21,6 +23,7 @@ mod canvas;
 mod compare;
 mod convergence;
 mod generations;
+mod identify;
 mod step;
 
 pub use compare::{compare_svg, compare_svg_string};
@@ -28,6 +31,7 @@ pub use convergence::{
     convergence_svg, convergence_svg_string, ConvergenceCurve, ConvergenceMarker,
 };
 pub use generations::{ae_svg, params_svg};
+pub use identify::identify_svg;
 pub use step::{step_svg, StepPanel};
 
 pub use canvas::PlotError;
