@@ -14,12 +14,15 @@
 set -euo pipefail
 fw=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$fw/../.." && pwd)
-target_dir=${CARGO_TARGET_DIR:-$root/target}
+# Where cargo puts this workspace's builds (CARGO_TARGET_DIR, a config file, or target/):
+# cargo says, so no path is assumed.
+target_dir=$(cargo metadata --format-version 1 --no-deps --manifest-path "$root/Cargo.toml" |
+    sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
 export CARGO_TERM_COLOR=never
 step() { printf '\n--- firmware-c: %s\n' "$*"; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-tuner="$root/target/release/tuner-host"
+tuner="$target_dir/release/tuner-host"
 build="$tmp/build"
 
 step "tuner-host (release); gains.h is current (regen.sh into a temporary tree, then diff)"

@@ -10,7 +10,11 @@
 # DIR and diffs. Needs `cargo build --release -p tuner-host` first.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
-tuner="$root/target/release/tuner-host"
+# Where cargo puts this workspace's builds (CARGO_TARGET_DIR, a config file, or target/):
+# cargo says, so no path is assumed.
+target_dir=$(cargo metadata --format-version 1 --no-deps --manifest-path "$root/Cargo.toml" |
+    sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
+tuner="$target_dir/release/tuner-host"
 mkdir -p "${1:-$root}"
 dest=$(cd "${1:-$root}" && pwd)
 [ -x "$tuner" ] || { echo "regen.sh: build tuner-host first: cargo build --release -p tuner-host" >&2; exit 1; }

@@ -12,7 +12,10 @@
 set -euo pipefail
 fw=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$fw/../.." && pwd)
-target_dir=${CARGO_TARGET_DIR:-$root/target}
+# Where cargo puts this workspace's builds (CARGO_TARGET_DIR, a config file, or target/):
+# cargo says, so no path is assumed.
+target_dir=$(cargo metadata --format-version 1 --no-deps --manifest-path "$root/Cargo.toml" |
+    sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
 mode=m4
 if [ "${1:-}" = --host ]; then
     mode=host
