@@ -101,6 +101,13 @@ pub(crate) fn gain_coefficients<T: Scalar>(
         .ok_or(ConfigError::Overflow(
             "kd / (derivative_filter_s + sample_time_s)",
         ))?;
+    if bd == T::ZERO && kd > T::ZERO {
+        // Fixed point: kd = 1e-4 with Tf = 10 s in I16F16 is under one LSB; the D term
+        // would silently do nothing.
+        return Err(ConfigError::Vanishes(
+            "kd / (derivative_filter_s + sample_time_s)",
+        ));
+    }
     Ok((kp, bi, bd))
 }
 

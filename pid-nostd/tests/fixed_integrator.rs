@@ -174,3 +174,28 @@ proptest::proptest! {
         proptest::prop_assert!((got - want).abs() <= lsb, "integral {} against exact {}", got, want);
     }
 }
+
+/// Review of issue 16: kd/(Tf + h) under one LSB (kd = 1e-4, Tf = 10 s in I16F16) used to
+/// be accepted with a dead D term; `new` and `set_gains` now name it.
+#[test]
+fn a_derivative_coefficient_that_would_vanish_is_refused() {
+    let config = PidConfig {
+        derivative_filter_s: 10.0,
+        ..PidConfig::new(Gains::new(1.0, 0.0, 1e-4), H, -1.0, 1.0)
+    };
+    let vanishes = Some(ConfigError::Vanishes(
+        "kd / (derivative_filter_s + sample_time_s)",
+    ));
+    assert_eq!(Pid::new(config.map(I16F16::from_f32)).err(), vanishes);
+    assert!(Pid::new(config).is_ok());
+    let mut pid = Pid::new(
+        PidConfig {
+            gains: Gains::new(1.0, 0.0, 0.0),
+            ..config
+        }
+        .map(I16F16::from_f32),
+    )
+    .unwrap();
+    let tiny = Gains::new(1.0, 0.0, 1e-4).map(I16F16::from_f32);
+    assert_eq!(pid.set_gains(tiny).err(), vanishes);
+}

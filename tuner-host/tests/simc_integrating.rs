@@ -73,3 +73,40 @@ fn simc_tunes_the_morse_like_plant_to_a_useful_ae() {
         report.angular.ae
     );
 }
+
+/// A slow self-regulating plant (τ = 10 s, twice the 5 s step) still rises at its end:
+/// its tail/mean slope ratio (0.77) once passed for a ramp, θ clamped to one sample and
+/// Kc came out about 10x too high. Its slope is not constant, so the step must be
+/// repeated until it settles, and the gains must be near SIMC's self-regulating rule.
+#[test]
+fn a_slow_lag_is_not_mistaken_for_a_ramp() {
+    let (gain, tau, theta) = (1.0_f32, 10.0_f32, 0.1_f32);
+    let p = plant_model::FopdtParams {
+        gain,
+        time_constant_s: tau,
+        dead_time_s: theta,
+    };
+    let plant = AnyPlant::Fopdt(plant_model::Fopdt::new(p, p).unwrap());
+    let (model, experiments) =
+        classical::step_model(&plant, Channel::Linear, &ExperimentSettings::default()).unwrap();
+    assert!(
+        matches!(model, StepModel::SelfRegulating(_)),
+        "{model:?} after {experiments} experiments"
+    );
+    let got = classical::Classical::new(Rule::Simc, &plant, &ExperimentSettings::default())
+        .unwrap()
+        .genome()
+        .triple(Channel::Linear);
+    let expected = classical::simc_gains(&classical::FopdtModel {
+        gain: f64::from(gain),
+        time_constant_s: f64::from(tau),
+        dead_time_s: f64::from(theta),
+    });
+    for (g, e) in got.iter().zip(expected) {
+        let ratio = g / e;
+        assert!(
+            (1.0 / 1.5..1.5).contains(&ratio),
+            "gains {got:?} vs SIMC {expected:?}"
+        );
+    }
+}

@@ -182,8 +182,9 @@ fn line_fit(ys: &[f64], from: usize) -> Option<(f64, f64)> {
 
 /// The slope of the last fifth of a step response against its mean slope since the step:
 /// near 0 for a response that settled, near 1 (or above, with dead time) for a ramp.
-/// A first-order response that is still rising at its end (τ = 2 s after 5 s) gives
-/// about 0.3; an integrating one at least 1.
+/// A first-order response still rising at its end has `x·e^{−x}/(1 − e^{−x})` with
+/// x = T/τ: 0.3 for τ = 2 s after 5 s, but 0.77 for τ = 10 s, so the ratio alone cannot
+/// tell a slow lag from a ramp (see [`shape`]).
 fn tail_slope_ratio(ys: &[f64]) -> f64 {
     let tail_from = ys.len() - (ys.len() / 5).max(2);
     let end_s = (ys.len() - 1) as f64 * DT;
@@ -194,8 +195,61 @@ fn tail_slope_ratio(ys: &[f64]) -> f64 {
     }
 }
 
-/// Above this [`tail_slope_ratio`] a step response is treated as a ramp.
+/// Above this [`tail_slope_ratio`] a step response may be a ramp.
 const INTEGRATING_TAIL_RATIO: f64 = 0.6;
+
+/// At or below this [`tail_slope_ratio`] a step response has settled (x = T/τ ≥ 3.3: the
+/// last fifth's mean is within about 4 % of the final value).
+const SETTLED_TAIL_RATIO: f64 = 0.1;
+
+/// A ramp's last fifth and the fifth before it agree in slope within this fraction. A
+/// first-order lag's fifths differ by `1 − e^{−T/(5τ)}`: 9.5 % for τ = 10 s over a 5 s
+/// step, so the tolerance is kept well under 10 %.
+const RAMP_SLOPE_TOLERANCE: f64 = 0.05;
+
+/// What a step response looks like.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shape {
+    /// Settled: fit a first-order model.
+    Settled,
+    /// Rising at a constant slope: fit an integrating model.
+    Ramp,
+    /// Neither yet (a lag slower than the experiment): repeat the step for longer.
+    Undecided,
+}
+
+fn shape(ys: &[f64]) -> Shape {
+    let ratio = tail_slope_ratio(ys);
+    if ratio <= SETTLED_TAIL_RATIO {
+        return Shape::Settled;
+    }
+    let fifth = (ys.len() / 5).max(2);
+    let tail_from = ys.len().saturating_sub(fifth);
+    let before_from = tail_from.saturating_sub(fifth);
+    let tail = line_fit(ys, tail_from);
+    let before = line_fit(ys.get(..tail_from).unwrap_or(&[]), before_from);
+    match (tail, before) {
+        (Some((s5, _)), Some((s4, _)))
+            if ratio > INTEGRATING_TAIL_RATIO
+                && (s5 - s4).abs() <= RAMP_SLOPE_TOLERANCE * s5.abs() =>
+        {
+            Shape::Ramp
+        }
+        _ => Shape::Undecided,
+    }
+}
+
+/// How many times its configured length [`step_model`] may stretch a step that has
+/// neither settled nor become a ramp (doubling each time).
+const MAX_STEP_STRETCH: usize = 16;
+
+/// Where the response first leaves a noise band around its start (1 % of its largest
+/// magnitude), s: a lower bound on the dead time.
+fn departure_s(ys: &[f64]) -> f64 {
+    let band = 0.01 * ys.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+    let first = ys.iter().position(|y| y.abs() > band).unwrap_or(1);
+    first.saturating_sub(1) as f64 * DT
+}
 
 /// The open-loop step on `channel` from rest, and the FOPDT fitted to it: K from the final
 /// value (mean of the last fifth), then a least-squares line through
@@ -212,13 +266,24 @@ pub fn step_experiment(
 ) -> Result<FopdtModel, String> {
     let u = settings.amplitude(channel);
     let ys = step_response(plant, channel, u, settings.step_samples);
-    if tail_slope_ratio(&ys) > INTEGRATING_TAIL_RATIO {
-        return Err(format!(
-            "simc: the step response of the {} channel of {} is a ramp (an integrating plant): \
-             no first-order model fits it",
-            channel.name(),
-            plant.name()
-        ));
+    match shape(&ys) {
+        Shape::Settled => {}
+        Shape::Ramp => {
+            return Err(format!(
+                "simc: the step response of the {} channel of {} is a ramp (an integrating plant): \
+                 no first-order model fits it",
+                channel.name(),
+                plant.name()
+            ))
+        }
+        Shape::Undecided => {
+            return Err(format!(
+                "simc: the step response of the {} channel of {} has not settled after {} samples",
+                channel.name(),
+                plant.name(),
+                settings.step_samples
+            ))
+        }
     }
     fopdt_fit(&ys, u).ok_or_else(|| {
         format!(
@@ -271,42 +336,71 @@ const MAX_RAMP_STEPS: usize = 6;
 /// The step test on `channel`, and the model that fits it, with the number of step
 /// experiments it took.
 ///
-/// A response that settles gets [`step_experiment`]'s FOPDT fit. A ramp (the last fifth
-/// still rising at the mean slope or faster) is an integrating plant: a line through the
-/// second half of the ramp gives k′ (its slope per unit step) and θ (where it crosses 0).
+/// A response that settled (see [`SETTLED_TAIL_RATIO`]) gets [`step_experiment`]'s FOPDT
+/// fit. A ramp (the last fifth rising at the mean slope or faster, and at the slope of the
+/// fifth before it within [`RAMP_SLOPE_TOLERANCE`]) is an integrating plant: a line
+/// through the second half of the ramp gives k′ (its slope per unit step) and θ (where it
+/// crosses 0, or where the response leaves a 1 % noise band if that crossing is under one
+/// sample). A response that is neither (a lag slower than the experiment) is stepped again
+/// for twice as long, up to [`MAX_STEP_STRETCH`] times the configured length.
 /// A ramp's slope can be set by a rate limit rather than by the step size (the
 /// `morse-like` preset's acceleration limit), so the step is repeated at a quarter of its
 /// size until two successive k′ agree within 5 %: only then is the response linear.
 ///
 /// # Errors
-/// No model fits, or k′ still depends on the step size after six step sizes.
+/// No model fits, the response neither settles nor ramps within the longest step, or k′
+/// still depends on the step size after six step sizes.
 pub fn step_model(
     plant: &AnyPlant,
     channel: Channel,
     settings: &ExperimentSettings,
 ) -> Result<(StepModel, usize), String> {
     let mut u = settings.amplitude(channel);
+    let mut samples = settings.step_samples;
+    let longest = settings.step_samples.saturating_mul(MAX_STEP_STRETCH);
     let mut previous: Option<IntegratingModel> = None;
-    for experiments in 1..=MAX_RAMP_STEPS {
-        let ys = step_response(plant, channel, u, settings.step_samples);
-        if tail_slope_ratio(&ys) <= INTEGRATING_TAIL_RATIO {
-            return fopdt_fit(&ys, u)
-                .map(|model| (StepModel::SelfRegulating(model), experiments))
-                .ok_or_else(|| {
-                    format!(
-                        "simc: the step response of the {} channel of {} cannot be fitted by a first-order model",
-                        channel.name(),
-                        plant.name()
-                    )
-                });
+    let (mut experiments, mut ramps) = (0, 0);
+    while ramps < MAX_RAMP_STEPS {
+        experiments += 1;
+        let ys = step_response(plant, channel, u, samples);
+        match shape(&ys) {
+            Shape::Settled => {
+                return fopdt_fit(&ys, u)
+                    .map(|model| (StepModel::SelfRegulating(model), experiments))
+                    .ok_or_else(|| {
+                        format!(
+                            "simc: the step response of the {} channel of {} cannot be fitted by a first-order model",
+                            channel.name(),
+                            plant.name()
+                        )
+                    });
+            }
+            Shape::Undecided if samples < longest => {
+                samples = samples.saturating_mul(2).min(longest);
+                continue;
+            }
+            Shape::Undecided => {
+                return Err(format!(
+                    "simc: the step response of the {} channel of {} neither settles nor ramps \
+                     within {samples} samples",
+                    channel.name(),
+                    plant.name()
+                ))
+            }
+            Shape::Ramp => ramps += 1,
         }
         let fit = line_fit(&ys, ys.len() / 2).filter(|(slope, _)| *slope != 0.0);
         let Some((slope, intercept)) = fit else {
             break;
         };
+        let crossing_s = -intercept / slope;
         let model = IntegratingModel {
             slope_gain: slope / f64::from(u),
-            dead_time_s: (-intercept / slope).max(0.0),
+            dead_time_s: if crossing_s >= DT {
+                crossing_s
+            } else {
+                departure_s(&ys)
+            },
         };
         if let Some(before) = previous {
             if (model.slope_gain - before.slope_gain).abs() <= 0.05 * model.slope_gain.abs() {
