@@ -3,7 +3,8 @@
 
 use crate::config::{PidConfigF32, PidGainsF32, PidTermsF32};
 use crate::error::{self, PID_FIELD_CONFIG, PID_FIELD_OUT, PID_FIELD_STORAGE};
-use crate::storage::{self, fits, Storage};
+use core::mem::{size_of, MaybeUninit};
+use crate::storage::{self, fits, magic, Storage};
 use pid_nostd::{Pid, PidConfig};
 
 /// Words of a `PidF32`: the controller (92 bytes today) and a word that marks it
@@ -17,13 +18,15 @@ pub const PID_F32_WORDS: usize = 26;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct PidF32 {
-    opaque: [u32; PID_F32_WORDS],
+    /// `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
+    /// plain integers would read as if initialised.
+    opaque: [MaybeUninit<u32>; PID_F32_WORDS],
 }
 
-// SAFETY: an array of `u32` and nothing else; the size and alignment are asserted below.
+// SAFETY: an array of `MaybeUninit<u32>` and nothing else; the size and alignment are asserted below.
 unsafe impl Storage for PidF32 {
     type Value = Pid<f32>;
-    const MAGIC: u32 = 0x5049_4446; // "PIDF"
+    const MAGIC: u32 = magic(*b"PIDF", size_of::<Pid<f32>>());
 }
 const _: () = assert!(fits::<PidF32, Pid<f32>>(), "Pid<f32> outgrew PID_F32_WORDS");
 
@@ -31,7 +34,7 @@ const _: () = assert!(fits::<PidF32, Pid<f32>>(), "Pid<f32> outgrew PID_F32_WORD
 impl Default for PidF32 {
     fn default() -> Self {
         Self {
-            opaque: [0; PID_F32_WORDS],
+            opaque: [MaybeUninit::new(0); PID_F32_WORDS],
         }
     }
 }

@@ -6,7 +6,8 @@
 
 use crate::config::PidTwistF32;
 use crate::error::{self, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_FIELD_STORAGE};
-use crate::storage::{self, fits, Storage};
+use core::mem::{size_of, MaybeUninit};
+use crate::storage::{self, fits, magic, Storage};
 use core::fmt::{self, Write};
 use plant_model::{AnyPlant, Plant, Route};
 
@@ -22,13 +23,15 @@ pub const PID_PLANT_WORDS: usize = 96;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct PidPlant {
-    opaque: [u64; PID_PLANT_WORDS],
+    /// `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
+    /// plain integers would read as if initialised.
+    opaque: [MaybeUninit<u64>; PID_PLANT_WORDS],
 }
 
-// SAFETY: an array of `u64` and nothing else; the size and alignment are asserted below.
+// SAFETY: an array of `MaybeUninit<u64>` and nothing else; the size and alignment are asserted below.
 unsafe impl Storage for PidPlant {
     type Value = AnyPlant;
-    const MAGIC: u32 = 0x504c_4e54; // "PLNT"
+    const MAGIC: u32 = magic(*b"PLNT", size_of::<AnyPlant>());
 }
 const _: () = assert!(
     fits::<PidPlant, AnyPlant>(),
@@ -39,7 +42,7 @@ const _: () = assert!(
 impl Default for PidPlant {
     fn default() -> Self {
         Self {
-            opaque: [0; PID_PLANT_WORDS],
+            opaque: [MaybeUninit::new(0); PID_PLANT_WORDS],
         }
     }
 }

@@ -37,8 +37,10 @@ pub(crate) enum Refused {
 /// structs of the header, whose layout (an array of `u32`) this relies on.
 ///
 /// # Safety
-/// `Self` must be `#[repr(C)]` and consist of `u32` or `u64` words only (any bit pattern
-/// valid, the first four bytes included),
+/// `Self` must be `#[repr(C)]` and consist of `MaybeUninit<u32>` or `MaybeUninit<u64>`
+/// words only (so a Rust copy of the padding bytes of the value inside is no read of
+/// uninitialised integers; the first four bytes, the magic, are written by [`init`] or
+/// zeroed by the caller, and any bit pattern of them is a valid `u32`),
 /// with `size_of::<Slot<Self::Value>>() <= size_of::<Self>()` and
 /// `align_of::<Slot<Self::Value>>() <= align_of::<Self>()` (checked by [`fits`] in a
 /// `const` assertion next to each implementation).
@@ -47,6 +49,13 @@ pub(crate) unsafe trait Storage: Sized {
     type Value;
     /// Marks an initialised slot of this type.
     const MAGIC: u32;
+}
+
+/// The magic word of a storage type: its four-letter tag mixed with the size of the value
+/// it holds, so storage initialised by a build with another layout of the value (memory
+/// kept across a firmware update, say) reads as not initialised rather than as a value.
+pub(crate) const fn magic(tag: [u8; 4], value_size: usize) -> u32 {
+    u32::from_be_bytes(tag) ^ ((value_size as u32) << 8).rotate_left(13)
 }
 
 /// Whether `Slot<T>` fits in `S`: for the `const` assertions of the [`Storage`] impls.
@@ -157,23 +166,21 @@ pub(crate) unsafe fn write_c_text(buf: *mut u8, capacity: usize, text: &[&str]) 
     if buf.is_null() || capacity == 0 {
         return total;
     }
-    // SAFETY: not NULL and valid for `capacity` bytes (the contract); `u8` has alignment 1
-    // and no invalid bit patterns, and nothing else holds the buffer during the call.
-    let out = unsafe { core::slice::from_raw_parts_mut(buf, capacity) };
+    // Bytes are written through the raw pointer, never through a `&mut [u8]`: the
+    // caller's buffer may be uninitialised, which a slice of `u8` must not be.
     let mut written = 0;
     for byte in text.iter().flat_map(|part| part.bytes()) {
         // Leave room for the NUL.
         if written + 1 >= capacity {
             break;
         }
-        if let Some(slot) = out.get_mut(written) {
-            *slot = byte;
-            written += 1;
-        }
+        // SAFETY: `written < capacity - 1`, inside the buffer the contract makes valid
+        // for writes; `u8` has alignment 1.
+        unsafe { buf.add(written).write(byte) };
+        written += 1;
     }
-    if let Some(slot) = out.get_mut(written) {
-        *slot = 0;
-    }
+    // SAFETY: `written <= capacity - 1`, inside the buffer.
+    unsafe { buf.add(written).write(0) };
     total
 }
 

@@ -1,7 +1,9 @@
 //! Validation of a [`PidConfig`] and the coefficients [`Pid::update`](crate::Pid::update)
 //! runs on, computed once (the only divisions of the crate are here, all checked).
 
-use crate::{AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig, Scalar};
+use crate::{
+    AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig, Scalar, MAX_COEFFICIENT_ERROR,
+};
 
 /// Anti-windup as the update loop needs it. A field-less tag (1 byte) with the
 /// back-calculation gain `h/Tt` stored beside it, rather than `AntiWindup<T>` itself,
@@ -73,6 +75,30 @@ pub(crate) fn positive<T: Scalar>(value: T, name: &'static str) -> Result<T, Con
     }
 }
 
+/// `coefficient`, the scalar type's value of `exact` (computed in `f32`), if it is not 0
+/// and within [`MAX_COEFFICIENT_ERROR`] of it. On floating point both are the same
+/// number (to `f32`'s precision), so only fixed point is ever refused.
+pub(crate) fn accurate<T: Scalar>(
+    coefficient: T,
+    exact: f32,
+    name: &'static str,
+) -> Result<T, ConfigError> {
+    if coefficient == T::ZERO {
+        return Err(ConfigError::Vanishes(name));
+    }
+    if !exact.is_normal() {
+        // Outside f32's normal range (an f64 configuration): f32 cannot judge it.
+        return Ok(coefficient);
+    }
+    let error = (coefficient.to_f32() - exact) / exact;
+    // Written so that a NaN error (cannot happen for finite positive inputs) is refused.
+    if error.abs() <= MAX_COEFFICIENT_ERROR {
+        Ok(coefficient)
+    } else {
+        Err(ConfigError::Imprecise(name))
+    }
+}
+
 pub(crate) fn ordered<T: Scalar>(min: T, max: T, what: &'static str) -> Result<(), ConfigError> {
     if min > max {
         Err(ConfigError::InvertedLimits(what))
@@ -135,21 +161,24 @@ impl<T: Scalar> Coefficients<T> {
                 // Past h/Tt = 1 the correction overshoots the limit and the output chatters
                 // around it; Tt < h therefore acts as Tt = h (back to the limit in one step).
                 let gain = h.checked_div(tt).map_or(T::ONE, |gain| gain.min_of(T::ONE));
-                if gain == T::ZERO {
-                    // Fixed point: Tt so long that h/Tt is under one LSB; tracking would
-                    // silently do nothing.
-                    return Err(ConfigError::Vanishes("sample_time_s / tracking_time_s"));
-                }
+                // Fixed point: a Tt so long that h/Tt is a few LSB tracks at the wrong
+                // speed (truncated up to 1 LSB), under one LSB not at all.
+                let exact = (h.to_f32() / tt.to_f32()).min(1.0);
+                let gain = accurate(gain, exact, "sample_time_s / tracking_time_s")?;
                 (Windup::BackCalculation, gain)
             }
         };
         let (max_step, rate_limited) = match config.output_rate_limit {
             Some(rate) => {
-                let max_step = positive(rate, "output_rate_limit")?.mul_sat(h);
-                if max_step == T::ZERO {
-                    // A step under one LSB: the output could never move.
-                    return Err(ConfigError::Vanishes("output_rate_limit * sample_time_s"));
-                }
+                let rate = positive(rate, "output_rate_limit")?;
+                // A step under one LSB: the output could never move; a few LSB: it would
+                // slew at a rate up to one LSB per sample slower than asked.
+                let exact = rate.to_f32() * h.to_f32();
+                let max_step = accurate(
+                    rate.mul_sat(h),
+                    exact,
+                    "output_rate_limit * sample_time_s",
+                )?;
                 (max_step, true)
             }
             None => (T::ZERO, false),

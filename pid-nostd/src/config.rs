@@ -193,8 +193,12 @@ impl<T: Scalar> PidConfig<T> {
 }
 
 /// Why a configuration was refused. Each variant names the offending field.
+///
+/// `#[non_exhaustive]`: a later release may refuse a configuration for a new reason, so a
+/// `match` needs a wildcard arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ConfigError {
     /// The named value is NaN or infinite.
     NonFinite(&'static str),
@@ -212,7 +216,18 @@ pub enum ConfigError {
     /// point), so the feature it drives would silently do nothing: e.g. `h / Tt` of
     /// back-calculation for `Tt` = 2000 s at 50 Hz in `I16F16`.
     Vanishes(&'static str),
+    /// The named coefficient is representable but more than [`MAX_COEFFICIENT_ERROR`]
+    /// off its exact value in the scalar type (fixed point), e.g. `h / Tt` a few LSB wide:
+    /// `Tt` = 100 s at 50 Hz in `I16F16` is 13 LSB, 3.5 % slower tracking than asked.
+    Imprecise(&'static str),
 }
+
+/// Largest relative quantisation error [`Pid::new`](crate::Pid::new) accepts in the
+/// coefficients that set a time scale of their own (`h / Tt` of back-calculation and
+/// `rate · h` of the slew limit): 1 %. In `I16F16` at 50 Hz that allows `Tt` up to about
+/// 13 s and a rate limit from about 0.08 units/s; the sample time itself has
+/// [`MAX_SAMPLE_TIME_ERROR`](crate::MAX_SAMPLE_TIME_ERROR).
+pub const MAX_COEFFICIENT_ERROR: f32 = 0.01;
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -224,6 +239,7 @@ impl fmt::Display for ConfigError {
             Self::InvertedLimits(what) => ("inverted limits: ", what, ""),
             Self::Overflow(name) => ("", name, " does not fit the scalar type"),
             Self::Vanishes(name) => ("", name, " rounds to zero in the scalar type"),
+            Self::Imprecise(name) => ("", name, " is more than 1 % off in the scalar type"),
         };
         f.write_str(before)?;
         f.write_str(name)?;

@@ -57,7 +57,7 @@ mod pid;
 mod sample_time;
 pub mod scalar;
 
-pub use config::{AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig};
+pub use config::{AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig, MAX_COEFFICIENT_ERROR};
 pub use dual::{DualPid, DualPidConfig, Twist};
 pub use pid::{Pid, Terms};
 pub use sample_time::{sample_time, InexactSampleTime, MAX_SAMPLE_TIME_ERROR};

@@ -56,11 +56,13 @@ pub struct Terms<T> {
 ///   never came. The same holds if an intermediate result overflows to a non-finite value
 ///   (floating point near `1e38`; fixed point saturates instead).
 /// - Before the first update the "previous output" is 0 limited into the output range.
-/// - After a held sample the next D difference spans two periods but is still divided by
-///   one: for that one sample the D term is what a twice-as-fast change would give (a
-///   ramp's D term doubles once, then is right again). Deliberately not corrected: the
-///   correction would need a division or a table in `update`, and one dropped frame moves
-///   the output by no more than one sample's worth of D.
+/// - After `n` held samples in a row the next D difference spans `n + 1` periods but is
+///   still divided by one: for that one sample the D term is what an `(n + 1)`-times-faster
+///   change would give (a ramp's D term is `(n + 1)`× once, then right again). Deliberately
+///   not corrected: the correction would need a division or a table in `update`. With the
+///   derivative filter the kick is spread over `Tf`; for long dropouts (a sensor lost for
+///   many frames) call [`reset`](Pid::reset) or [`track_manual`](Pid::track_manual) instead of
+///   holding.
 /// - Fixed point has no NaN: convert sensor data with [`Scalar::checked_from_f32`] and
 ///   call [`update_or_hold`](Pid::update_or_hold), so a missing frame holds as NaN does
 ///   in floating point (`from_f32(NaN)` is 0, which would be taken as a real measurement).
@@ -93,7 +95,10 @@ impl<T: Scalar> Pid<T> {
     /// [`ConfigError`] naming the first bad field: non-finite values, a non-positive
     /// `sample_time_s`, `tracking_time_s` or `output_rate_limit`, negative gains or
     /// `derivative_filter_s`, inverted output or integral limits, or (fixed point) a
-    /// coefficient that does not fit the type.
+    /// coefficient that does not fit the type ([`ConfigError::Overflow`]), rounds to 0
+    /// ([`ConfigError::Vanishes`]: `kd/(Tf+h)`, `h/Tt`, `rate·h`) or is more than
+    /// [`MAX_COEFFICIENT_ERROR`](crate::MAX_COEFFICIENT_ERROR) off
+    /// ([`ConfigError::Imprecise`]: `h/Tt`, `rate·h`).
     ///
     /// ```
     /// use pid_nostd::{ConfigError, Gains, Pid, PidConfig};
@@ -382,8 +387,9 @@ impl<T: Scalar> Pid<T> {
     /// ```
     ///
     /// # Errors
-    /// [`ConfigError`] for negative or non-finite gains (or a `kd` that overflows fixed
-    /// point); the controller is unchanged then.
+    /// [`ConfigError`] for negative or non-finite gains, a non-finite `ki·h` (float), or on
+    /// fixed point a `kd/(Tf+h)` that overflows or rounds to 0; the controller is unchanged
+    /// then.
     pub fn set_gains(&mut self, gains: Gains<T>) -> Result<(), ConfigError> {
         let (kp, bi, bd) =
             gain_coefficients(&gains, self.c.sample_time_s, self.c.derivative_filter_s)?;

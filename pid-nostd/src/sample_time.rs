@@ -69,14 +69,21 @@ impl fmt::Display for InexactSampleTime {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "sample_time_s = {} is {:+.2} % off in this scalar type (nearest representable \
-             period {} s, a rate of {:.3} Hz); run at that rate, or use a type with more \
-             fractional bits",
+            "sample_time_s = {} is {:+.2} % off in this scalar type ",
             self.requested_s,
             100.0 * self.relative_error(),
-            self.representable_s,
-            self.nearest_rate_hz()
-        )
+        )?;
+        if self.representable_s > 0.0 {
+            write!(
+                f,
+                "(nearest representable period {} s, a rate of {:.3} Hz); run at that rate, \
+                 or use a type with more fractional bits",
+                self.representable_s,
+                self.nearest_rate_hz()
+            )
+        } else {
+            f.write_str("(it rounds to 0); use a type with more fractional bits")
+        }
     }
 }
 

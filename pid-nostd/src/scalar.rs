@@ -48,9 +48,11 @@ pub trait Scalar: Copy + PartialOrd + Debug + sealed::Sealed {
     /// [`checked_from_f32`](Scalar::checked_from_f32) and pass the `Option` to
     /// [`Pid::update_or_hold`](crate::Pid::update_or_hold).
     fn from_f32(value: f32) -> Self;
-    /// Converts from `f32` only a value the type can hold: `None` for NaN, the infinities
-    /// and, on fixed point, values outside the type's range; otherwise the value rounded
-    /// to nearest, as [`from_f32`](Scalar::from_f32).
+    /// Converts a measurement from `f32`: `None` for NaN and the infinities (no
+    /// measurement: [`Pid::update_or_hold`](crate::Pid::update_or_hold) holds), otherwise
+    /// [`from_f32`](Scalar::from_f32)'s value, rounded to nearest and, on fixed point,
+    /// saturated at the type's range: a sensor reading beyond the range is still a
+    /// reading, at the type's limit, so the loop keeps acting on it rather than holding.
     fn checked_from_f32(value: f32) -> Option<Self>;
     /// Converts to `f32` (rounding to nearest; fixed point always fits).
     fn to_f32(self) -> f32;
@@ -249,7 +251,11 @@ macro_rules! impl_fixed {
             }
             #[inline]
             fn checked_from_f32(value: f32) -> Option<Self> {
-                <$t>::checked_from_num(value)
+                if value.is_finite() {
+                    Some(Self::from_f32(value))
+                } else {
+                    None
+                }
             }
             #[inline]
             fn to_f32(self) -> f32 {

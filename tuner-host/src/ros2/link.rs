@@ -239,10 +239,15 @@ impl CommandPublisher {
     /// Every matched reader has acknowledged every command written so far (also `true`
     /// when no reader is matched: ask [`Participant::matched_readers`] first).
     pub fn acknowledged(&self) -> bool {
-        let now = Duration::ZERO;
+        self.flush(Duration::ZERO)
+    }
+
+    /// Waits at most `max_wait` for every matched reader to acknowledge every command
+    /// written so far; `true` if they did.
+    pub fn flush(&self, max_wait: Duration) -> bool {
         match self {
-            Self::Stamped(w) => w.wait_for_acknowledgments(now),
-            Self::Plain(w) => w.wait_for_acknowledgments(now),
+            Self::Stamped(w) => w.wait_for_acknowledgments(max_wait),
+            Self::Plain(w) => w.wait_for_acknowledgments(max_wait),
         }
         .unwrap_or(false)
     }

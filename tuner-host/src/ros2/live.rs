@@ -28,6 +28,13 @@ pub const ODOMETRY_TIMEOUT: Duration = Duration::from_millis(500);
 /// How long to wait for the first odometry message: DDS discovery takes a moment.
 pub const DISCOVERY_TIMEOUT: Duration = Duration::from_secs(10);
 
+/// How long a robot commanded zero may take to come to rest before an episode (wall
+/// time): one that does not (on a slope, pushed, a simulator drifting) stops the run.
+pub const REST_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// How long the way out waits for the robot to acknowledge the last zero command.
+const STOP_FLUSH: Duration = Duration::from_millis(500);
+
 /// Odometry messages in a row that must come one at a time, a period apart, before the
 /// first real-time episode starts (0.2 s).
 const FRESH_MESSAGES: usize = 10;
@@ -67,7 +74,23 @@ pub struct Robot {
     fresh: usize,
     /// Commands published so far.
     sent: std::cell::Cell<u64>,
+    /// The last command published was not zero: the robot may be moving on it.
+    moving: std::cell::Cell<bool>,
     participant: Participant,
+}
+
+/// However the tuner lets go of the robot (an error, a panic unwinding, the end of the
+/// run), the last command it leaves on the robot is zero, and it waits up to 0.5 s for the
+/// robot to acknowledge it before the participant leaves the graph.
+impl Drop for Robot {
+    fn drop(&mut self) {
+        if self.moving.get() {
+            self.stop();
+        }
+        if self.sent.get() > 0 {
+            self.commands.flush(STOP_FLUSH);
+        }
+    }
 }
 
 impl std::fmt::Debug for Robot {
@@ -111,6 +134,7 @@ impl Robot {
             heard: false,
             fresh: 0,
             sent: std::cell::Cell::new(0),
+            moving: std::cell::Cell::new(false),
             participant,
         })
     }
@@ -145,6 +169,8 @@ impl Robot {
             msg::Twist::planar(f64::from(command.linear), f64::from(command.angular)),
         )?;
         self.sent.set(self.sent.get() + 1);
+        self.moving
+            .set(command.linear != 0.0 || command.angular != 0.0);
         Ok(stamp)
     }
 
@@ -206,7 +232,17 @@ impl Robot {
     pub fn wait_for_rest(&mut self, stop: &AtomicBool) -> Result<(Odometry, Instant), End> {
         let mut first = None;
         let mut resting = 0usize;
+        let began = Instant::now();
         loop {
+            if self.heard && began.elapsed() > REST_TIMEOUT {
+                return Err(End::Failed(format!(
+                    "the robot did not come to rest (both speeds under {} for one period) \
+                     within {} s of zero commands on {}",
+                    safety::REST_SPEED,
+                    REST_TIMEOUT.as_secs(),
+                    self.topics.cmd
+                )));
+            }
             // Until the robot hears us, a lockstep robot only repeats its odometry: give
             // discovery its time before calling the odometry lost.
             let timeout = if self.heard && self.last.is_some() {

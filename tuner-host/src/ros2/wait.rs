@@ -78,6 +78,11 @@ impl Waiter {
         mut take: impl FnMut() -> Result<Option<T>, String>,
     ) -> Result<Wait<T>, String> {
         loop {
+            // The stop flag first: a robot whose odometry never pauses must not keep a
+            // Ctrl-C waiting.
+            if stop.load(Ordering::SeqCst) {
+                return Ok(Wait::Interrupted);
+            }
             // Edge-triggered: drain everything before sleeping again.
             let mut newest = None;
             while let Some(sample) = take()? {
@@ -88,9 +93,6 @@ impl Waiter {
             }
             if let Some(sample) = newest {
                 return Ok(Wait::Got(sample, Instant::now()));
-            }
-            if stop.load(Ordering::SeqCst) {
-                return Ok(Wait::Interrupted);
             }
             let now = Instant::now();
             if now >= deadline {

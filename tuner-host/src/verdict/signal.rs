@@ -12,11 +12,13 @@ pub struct Oscillation {
 /// Finds a sustained oscillation (limit cycle) in `measured`, the last second of a step.
 ///
 /// How: the deviation `d = y − mean(y)` over the window must swing through a band of
-/// ±`band / 2` around the mean at least [`MIN_SWINGS`] times (a full period, at least;
+/// ±`band / 2` around the mean at least [`MIN_SWINGS`] times (two full periods;
 /// measurement quantization and noise stay inside the band), its half peak-to-peak must
-/// exceed `band`, and it must not be dying out: the largest |d| of the window's second half
-/// is at least half that of its first half. A response still settling decays; one that
-/// limit-cycles does not.
+/// exceed `band`, and it must not be dying out: over the complete half-periods between
+/// swings, the peak |d| shrinks by a factor of at most [`MIN_PEAK_RATIO`] per
+/// half-period (geometric mean from the first to the last). A lightly damped response
+/// still ringing (ζ = 0.1: 0.73 per half-period) decays; one that limit-cycles does not.
+/// With a one-second window, oscillations slower than 2 Hz are not judged.
 pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
     if measured.len() < 4 || band.is_nan() || band <= 0.0 {
         return None;
@@ -25,6 +27,10 @@ pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
     let hysteresis = band / 2.0;
     let mut side = 0_i8;
     let mut swings = 0;
+    // The peak |d| of each complete half-period (between two swings), and of the one
+    // under way.
+    let mut peaks = Vec::new();
+    let mut peak = 0.0_f32;
     for &y in measured {
         let d = y - mean;
         let now = if d > hysteresis {
@@ -35,8 +41,13 @@ pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
             continue;
         };
         if side != 0 && now != side {
+            if swings > 0 {
+                peaks.push(peak);
+            }
             swings += 1;
+            peak = 0.0;
         }
+        peak = peak.max(d.abs());
         side = now;
     }
     let (lo, hi) = measured
@@ -45,16 +56,24 @@ pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
             (lo.min(y), hi.max(y))
         });
     let amplitude = (hi - lo) / 2.0;
-    let half = measured.len() / 2;
-    let peak = |part: &[f32]| part.iter().fold(0.0_f32, |m, &y| m.max((y - mean).abs()));
-    let (first, second) = measured.split_at(half);
-    let sustained = peak(second) >= 0.5 * peak(first);
+    let sustained = match (peaks.first(), peaks.last()) {
+        (Some(&first), Some(&last)) if peaks.len() >= 2 && first > 0.0 => {
+            let per_half_period = (last / first).powf(1.0 / (peaks.len() - 1) as f32);
+            per_half_period >= MIN_PEAK_RATIO
+        }
+        _ => false,
+    };
     (swings >= MIN_SWINGS && amplitude > band && sustained)
         .then_some(Oscillation { amplitude, swings })
 }
 
-/// Swings through the mean that make an oscillation: one full period in the window.
-pub const MIN_SWINGS: usize = 2;
+/// Swings through the mean that make an oscillation: two full periods in the window.
+pub const MIN_SWINGS: usize = 4;
+
+/// The least ratio of successive half-period peaks (geometric mean over the window) of a
+/// sustained oscillation: a linear response decaying with damping ratio ζ has
+/// `exp(−πζ/√(1−ζ²))`, so 0.9 tells a limit cycle from any ring with ζ above about 0.034.
+pub const MIN_PEAK_RATIO: f32 = 0.9;
 
 /// `true` if every command of the window sits at one of its limits `[min, max]` (within
 /// 0.1 % of the range): the plant gets all the controller can give.
@@ -97,6 +116,22 @@ mod tests {
         });
         assert_eq!(oscillation(&noise, 0.01), None);
         assert_eq!(oscillation(&window(|_| 0.3), 0.01), None);
+    }
+
+    /// Review of issue 10: with two swings and a 0.5 amplitude ratio a lightly damped ring
+    /// (ζ = 0.1) passed for a limit cycle.
+    #[test]
+    fn a_lightly_damped_ring_is_not_a_limit_cycle() {
+        for (zeta, hz) in [(0.1_f32, 1.0_f32), (0.1, 3.0), (0.1, 6.0), (0.05, 6.0)] {
+            let wn = std::f32::consts::TAU * hz / (1.0 - zeta * zeta).sqrt();
+            let ring = window(|t| {
+                0.3 + 0.1 * (-zeta * wn * t).exp() * (std::f32::consts::TAU * hz * t).sin()
+            });
+            assert_eq!(oscillation(&ring, 0.01), None, "zeta {zeta} at {hz} Hz");
+        }
+        // The same 3 Hz ring undamped is one.
+        let cycle = window(|t| 0.3 + 0.1 * (std::f32::consts::TAU * 3.0 * t).sin());
+        assert!(oscillation(&cycle, 0.01).is_some());
     }
 
     #[test]
