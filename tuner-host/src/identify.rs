@@ -88,7 +88,8 @@ pub struct Identification {
     /// The identified plant, as the preset `model.name()` with the parameters of
     /// [`Identification::toml`].
     pub plant: AnyPlant,
-    /// The linear models per channel in f64 (`fopdt`/`sopdt` only), offsets included.
+    /// The linear models per channel in f64 (`fopdt`/`sopdt` only), input offset 0 as
+    /// the presets have.
     pub channels: Option<Twist<LinearModel>>,
     /// `fit_percent` of the plant's simulation on the held-out part, per channel.
     pub fit_percent: Twist<f64>,
@@ -117,6 +118,7 @@ pub fn identify(
         )));
     }
     let split = log.split(validation);
+    log.check_parts(split, validation)?;
     let refused = |e: plant_model::PlantError| {
         IdentifyError::new(format!(
             "the fitted {} model is not a valid preset: {e}",
@@ -127,18 +129,19 @@ pub fn identify(
     let (plant, channels, toml) = match model {
         ModelKind::Fopdt | ModelKind::Sopdt => {
             let second = model == ModelKind::Sopdt;
-            let fit = Twist::new(
+            let found = Twist::new(
                 linear_fit::fit_channel(&log.linear, split, second),
                 linear_fit::fit_channel(&log.angular, split, second),
             );
-            for (name, m, channel) in [
-                ("linear", &fit.linear, &log.linear),
-                ("angular", &fit.angular, &log.angular),
+            for (name, f, channel) in [
+                ("linear", &found.linear, &log.linear),
+                ("angular", &found.angular, &log.angular),
             ] {
-                if let Some(w) = offset_warning(name, m, &channel.command) {
+                if let Some(w) = offset_warning(name, model, f.free_offset, &channel.command) {
                     warnings.push(w);
                 }
             }
+            let fit = Twist::new(found.linear.model, found.angular.model);
             let (plant, toml) = if second {
                 let p = Twist::new(sopdt_params(&fit.linear), sopdt_params(&fit.angular));
                 let plant = Sopdt::new(p.linear, p.angular).map_err(refused)?;
@@ -156,9 +159,10 @@ pub fn identify(
             (AnyPlant::Husky(plant), None, to_toml(&fit.params)?)
         }
     };
+    warnings.extend(rest_warning(log));
     let mut simulated_plant = plant;
     let simulated = simulate(&mut simulated_plant, log);
-    let fit_percent = fit_percent(&simulated, log, split);
+    let fit_percent = fit_percent(&simulated, log, split)?;
     Ok(Identification {
         model,
         plant,
@@ -188,23 +192,41 @@ fn sopdt_params(m: &LinearModel) -> SopdtParams {
     }
 }
 
-/// The presets have no input offset, so a fitted one that moves the output by more than
-/// 2 % of its range is left out of `PLANT.toml` and said.
-fn offset_warning(channel: &str, m: &LinearModel, command: &[f64]) -> Option<String> {
+/// The presets have no input offset, so the written model is refit without one; a free
+/// fit's offset over 2 % of the command range is said (the robot has a bias the preset
+/// cannot hold).
+fn offset_warning(channel: &str, model: ModelKind, offset: f64, command: &[f64]) -> Option<String> {
     let (lo, hi) = command
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
         });
     let range = hi - lo;
-    (m.input_offset.abs() > 0.02 * range).then(|| {
+    (offset.abs() > 0.02 * range).then(|| {
         format!(
-            "channel={channel}: the fit found an input offset of {:.4} (the output rests at command {:.4}); the {} preset has none, so PLANT.toml leaves it out and fit_percent is without it",
-            m.input_offset,
-            -m.input_offset,
-            if m.time_constant2_s > 0.0 { "sopdt" } else { "fopdt" }
+            "channel={channel}: a fit with an input offset finds {offset:.4} (the output rests at command {:.4}); the {} preset has none, so the parameters printed and written are refit without it",
+            -offset,
+            model.name()
         )
     })
+}
+
+/// The presets start at rest; a log that starts moving (a first measurement over 2 % of
+/// the channel's measured range from 0) is fit with a start-up transient that the robot
+/// did not have.
+fn rest_warning(log: &Log) -> Vec<String> {
+    [("linear", &log.linear), ("angular", &log.angular)]
+        .into_iter()
+        .filter_map(|(name, c)| {
+            let first = c.measured.first().copied().unwrap_or(0.0);
+            let range = c.measured.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            (first.abs() > 0.02 * range).then(|| {
+                format!(
+                    "channel={name}: the log does not start at rest (measured_{name} = {first} at its first sample); the model starts at rest, so its first samples are a transient the robot did not have: start the log at rest"
+                )
+            })
+        })
+        .collect()
 }
 
 /// `plant` from rest under the log's commands: `out[k]` as the log's `measured[k]`.
@@ -220,8 +242,16 @@ pub fn simulate(plant: &mut AnyPlant, log: &Log) -> Vec<Twist<f32>> {
 }
 
 /// MATLAB `compare`'s NRMSE fit, `100·(1 − ‖y − ŷ‖/‖y − ȳ‖)`, over samples `split..`.
-pub fn fit_percent(simulated: &[Twist<f32>], log: &Log, split: usize) -> Twist<f64> {
-    let one = |measured: &[f64], pick: fn(&Twist<f32>) -> f32| {
+///
+/// # Errors
+/// A held-out measurement that is constant (the fit is undefined: 0/0 or −∞), or a
+/// simulation that is not finite.
+pub fn fit_percent(
+    simulated: &[Twist<f32>],
+    log: &Log,
+    split: usize,
+) -> Result<Twist<f64>, IdentifyError> {
+    let one = |name: &str, measured: &[f64], pick: fn(&Twist<f32>) -> f32| {
         let held_out: Vec<(f64, f64)> = measured
             .iter()
             .zip(simulated)
@@ -232,16 +262,24 @@ pub fn fit_percent(simulated: &[Twist<f32>], log: &Log, split: usize) -> Twist<f
         let mean = held_out.iter().map(|(y, _)| y).sum::<f64>() / n;
         let error: f64 = held_out.iter().map(|(y, s)| (y - s).powi(2)).sum();
         let spread: f64 = held_out.iter().map(|(y, _)| (y - mean).powi(2)).sum();
-        if spread > 0.0 {
-            100.0 * (1.0 - (error / spread).sqrt())
+        if spread.is_nan() || spread <= 0.0 {
+            return Err(IdentifyError::new(format!(
+                "measured_{name} is {mean} throughout the held-out part: fit_percent (normalised by its variation) is undefined; hold out a part where the robot moves (--validation)"
+            )));
+        }
+        let fit = 100.0 * (1.0 - (error / spread).sqrt());
+        if fit.is_finite() {
+            Ok(fit)
         } else {
-            f64::NEG_INFINITY
+            Err(IdentifyError::new(format!(
+                "the fitted model's simulation of the {name} channel is not finite"
+            )))
         }
     };
-    Twist::new(
-        one(&log.linear.measured, |s| s.linear),
-        one(&log.angular.measured, |s| s.angular),
-    )
+    Ok(Twist::new(
+        one("linear", &log.linear.measured, |s| s.linear)?,
+        one("angular", &log.angular.measured, |s| s.angular)?,
+    ))
 }
 
 /// The lines `identify` prints before the `plant=... config=...` line.

@@ -15,7 +15,8 @@
 //! The measured speeds are encoder-quantized, so the simulated cost is piecewise flat in
 //! the parameters: Nelder–Mead (which compares costs, not slopes) minimises it, from the
 //! base parameters, for each extra delay from 0 to 4 (and on while the cost falls); the
-//! best is polished by a second, smaller simplex.
+//! best is polished by a second, smaller simplex. The sensor noise is the base's (off in
+//! the A200 preset), not fitted.
 
 use super::log::Log;
 use super::solve::{nelder_mead, Bound};
@@ -42,7 +43,8 @@ pub struct HuskyFit {
     pub cost: f64,
 }
 
-/// `base` with the factors `exp(p)` (motor, mass, friction) and `extra_delay`.
+/// `base` with the factors `exp(p)` (motor, mass, friction) and `extra_delay`, without
+/// sensor noise (the fit compares noise-free simulations with the log).
 fn apply(base: &HuskyParams, p: &[f64], extra_delay: u8) -> HuskyParams {
     let factor = |i: usize| p.get(i).copied().unwrap_or(0.0).exp() as f32;
     let mut out = *base;
@@ -131,8 +133,13 @@ pub fn fit_husky(log: &Log, estimation: usize, base: &HuskyParams) -> HuskyFit {
         best_p = p;
         best_cost = c;
     }
+    // The written parameters keep the base's sensor noise: the fit says nothing about it
+    // (the log's noise is in the residual, with the model's error), and a tuner run on
+    // the identified plant should see the noise the preset (or the base file) has.
+    let mut params = apply(base, &best_p, best_delay);
+    params.noise = base.noise;
     HuskyFit {
-        params: apply(base, &best_p, best_delay),
+        params,
         cost: best_cost,
     }
 }

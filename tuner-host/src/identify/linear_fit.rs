@@ -1,8 +1,11 @@
 //! Fitting one channel's `fopdt` or `sopdt` by output error: the model is *simulated* over
-//! the estimation part from the log's first sample (not predicted one step ahead, which
-//! noise biases), started from ARX least squares over a scan of whole dead times, then
-//! refined by Levenberg–Marquardt on gain, time constant(s), dead time (continuous,
-//! fractions of a sample included) and input offset together.
+//! the estimation part from rest (as the preset starts, so the fit minimises the error the
+//! written `PLANT.toml` has; not predicted one step ahead, which noise biases), started
+//! from ARX least squares over a scan of whole dead times, then refined by
+//! Levenberg–Marquardt on gain, time constant(s), dead time (continuous, fractions of a
+//! sample included) and input offset together. The presets have no input offset, so the
+//! model returned is refined once more with the offset fixed at 0: the parameters written
+//! are the best the preset can hold, and the free offset is only reported.
 
 use super::linear_model::{arx_scan, LinearModel};
 use super::log::{ChannelLog, SAMPLE_TIME_S};
@@ -24,9 +27,19 @@ const FALLBACK: LinearModel = LinearModel {
 /// Levenberg–Marquardt iterations per start.
 const MAX_ITERATIONS: usize = 60;
 
+/// What [`fit_channel`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChannelFit {
+    /// The best model the preset can hold (input offset 0), refit without the offset.
+    pub model: LinearModel,
+    /// The input offset of the best model with a free offset (a driver's bias: reported,
+    /// not written).
+    pub free_offset: f64,
+}
+
 /// `fopdt` (`second_order = false`) or `sopdt` on the first `estimation` samples of
 /// `channel`.
-pub fn fit_channel(channel: &ChannelLog, estimation: usize, second_order: bool) -> LinearModel {
+pub fn fit_channel(channel: &ChannelLog, estimation: usize, second_order: bool) -> ChannelFit {
     let u = channel
         .command
         .get(..estimation)
@@ -35,14 +48,13 @@ pub fn fit_channel(channel: &ChannelLog, estimation: usize, second_order: bool) 
         .measured
         .get(..estimation)
         .unwrap_or(&channel.measured);
-    let y0 = y.first().copied().unwrap_or(0.0);
     let max_delay = MAX_SCAN_DELAY.min(u.len() / 4);
     let starts = arx_scan(u, y, max_delay);
     // The three best whole delays: equation error and output error need not agree on one.
     let first_order: Vec<(LinearModel, f64)> = starts
         .iter()
         .take(3)
-        .map(|s| refine(&s.model, u, y, y0, false))
+        .map(|s| refine(&s.model, u, y, false, true))
         .collect();
     let best_of = |c: &[(LinearModel, f64)]| c.iter().min_by(|a, b| a.1.total_cmp(&b.1)).copied();
     let mut best = best_of(&first_order);
@@ -60,25 +72,34 @@ pub fn fit_channel(channel: &ChannelLog, estimation: usize, second_order: bool) 
                     time_constant_s: base.time_constant_s * (1.0 - 0.5 * ratio).max(0.3),
                     ..base
                 };
-                refine(&start, u, y, y0, true)
+                refine(&start, u, y, true, true)
             })
             .collect();
         best = best_of(&candidates);
     }
-    let mut model = best.map_or(FALLBACK, |b| b.0);
+    let free = best.map_or(FALLBACK, |b| b.0);
+    let start = LinearModel {
+        input_offset: 0.0,
+        ..free
+    };
+    let (mut model, _) = refine(&start, u, y, second_order, false);
     if model.time_constant2_s > model.time_constant_s {
         std::mem::swap(&mut model.time_constant_s, &mut model.time_constant2_s);
     }
-    model
+    ChannelFit {
+        model,
+        free_offset: free.input_offset,
+    }
 }
 
-/// Output-error refinement from `start`; returns the model and its cost.
+/// Output-error refinement from `start` (simulated from rest), with the input offset a
+/// parameter when `free_offset`, else fixed at 0; returns the model and its cost.
 fn refine(
     start: &LinearModel,
     u: &[f64],
     y: &[f64],
-    y0: f64,
     second_order: bool,
+    free_offset: bool,
 ) -> (LinearModel, f64) {
     let spread = y.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-9);
     let command_spread = u.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-9);
@@ -94,7 +115,11 @@ fn refine(
             time_constant_s: get(1).exp(),
             time_constant2_s: if second_order { get(2).exp() } else { 0.0 },
             dead_time_samples: get(if second_order { 3 } else { 2 }),
-            input_offset: get(if second_order { 4 } else { 3 }),
+            input_offset: if free_offset {
+                get(if second_order { 4 } else { 3 })
+            } else {
+                0.0
+            },
         }
     };
     let mut p = vec![start.gain, start.time_constant_s.max(1e-3).ln()];
@@ -105,12 +130,17 @@ fn refine(
         bounds.push(tau_bound);
         steps.push(1e-6);
     }
-    p.extend([start.dead_time_samples, start.input_offset]);
-    bounds.extend([theta_bound, offset_bound]);
-    steps.extend([1e-4, 1e-6 * command_spread]);
+    p.push(start.dead_time_samples);
+    bounds.push(theta_bound);
+    steps.push(1e-4);
+    if free_offset {
+        p.push(start.input_offset);
+        bounds.push(offset_bound);
+        steps.push(1e-6 * command_spread);
+    }
     let mut simulated = Vec::with_capacity(u.len());
     let (p, cost) = levenberg_marquardt(&p, &bounds, &steps, MAX_ITERATIONS, |p, r| {
-        unpack(p).simulate(u, y0, &mut simulated);
+        unpack(p).simulate(u, 0.0, &mut simulated);
         r.clear();
         r.extend(simulated.iter().zip(y).map(|(s, m)| s - m));
     });

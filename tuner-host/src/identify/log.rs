@@ -12,6 +12,10 @@ pub const MIN_DURATION_S: f64 = 5.0;
 /// Sample period of the grid, s (`plant_model::SAMPLE_TIME_S`, in f64).
 pub const SAMPLE_TIME_S: f64 = 0.02;
 
+/// The widest median spacing of the measurements [`Log::from_raw`] accepts, s: a velocity
+/// log is sampled many times a second; a spacing over 1 s is a `t` in ms or µs.
+pub const MAX_MEDIAN_SPACING_S: f64 = 1.0;
+
 /// One channel of a log on the grid: `command[k]` is held from sample `k` to `k + 1`
 /// (what the plant received), `measured[k]` is the measurement at sample `k`, taken before
 /// `command[k]` acts: the convention of `plant_model::Plant::step`.
@@ -83,10 +87,20 @@ impl Log {
     /// Resamples and checks `raw` (see [`Log::read`]).
     ///
     /// # Errors
-    /// Too short, or a channel without excitation.
+    /// Times that are not in seconds (a median spacing of the measurements over
+    /// [`MAX_MEDIAN_SPACING_S`], or a grid over 24 h), too short, or a channel without
+    /// excitation.
     pub fn from_raw(raw: &RawLog) -> Result<Log, IdentifyError> {
-        let log = resample(raw, SAMPLE_TIME_S);
-        let duration = log.len() as f64 * SAMPLE_TIME_S;
+        if let Some(spacing) = median_spacing_s(&raw.measurements) {
+            if spacing > MAX_MEDIAN_SPACING_S {
+                return Err(IdentifyError::new(format!(
+                    "the median spacing of the measurements is {spacing} (in the units of `t`); is `t` in seconds? (a 50 Hz log in ms or µs has 20 or 20000)"
+                )));
+            }
+        }
+        let log = resample(raw, SAMPLE_TIME_S)?;
+        // n samples on the grid span n − 1 periods.
+        let duration = log.len().saturating_sub(1) as f64 * SAMPLE_TIME_S;
         if duration < MIN_DURATION_S - 1e-9 {
             return Err(IdentifyError::new(format!(
                 "{duration:.2} s of samples on the 50 Hz grid; at least {MIN_DURATION_S} s are needed"
@@ -101,6 +115,38 @@ impl Log {
             }
         }
         Ok(log)
+    }
+
+    /// Checks that the command changes on each channel in the estimation part
+    /// (samples `..split`) and in the held-out part (`split..`): a part without a step
+    /// can neither pin a model nor score one. `validation` is only for the message.
+    ///
+    /// # Errors
+    /// The channel and the part that have no excitation, one line.
+    pub fn check_parts(&self, split: usize, validation: f64) -> Result<(), IdentifyError> {
+        let t = self.t_s.get(split).copied().unwrap_or(0.0);
+        let parts = [
+            format!(
+                "estimation part (t < {t} s, the first {:.0} % of the log)",
+                100.0 * (1.0 - validation)
+            ),
+            format!(
+                "held-out part (t >= {t} s, the last {:.0} % of the log, --validation {validation})",
+                100.0 * validation
+            ),
+        ];
+        for (name, channel) in [("linear", &self.linear), ("angular", &self.angular)] {
+            let (estimation, held_out) = channel.command.split_at(split.min(channel.command.len()));
+            for (part, commands) in parts.iter().zip([estimation, held_out]) {
+                let first = commands.first().copied().unwrap_or(0.0);
+                if commands.iter().all(|&u| u == first) {
+                    return Err(IdentifyError::new(format!(
+                        "command_{name} never changes in the {part}: no excitation there; step it in both parts or change --validation"
+                    )));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Number of samples.
@@ -135,4 +181,18 @@ impl Log {
         let estimation = ((1.0 - validation) * n as f64).round() as usize;
         estimation.clamp(1.min(n), n.saturating_sub(1))
     }
+}
+
+/// The median of the spacings between successive times (`None` under two samples).
+fn median_spacing_s(series: &[Timed]) -> Option<f64> {
+    let mut spacing: Vec<f64> = series
+        .windows(2)
+        .filter_map(|w| Some(w.get(1)?.t_s - w.first()?.t_s))
+        .collect();
+    if spacing.is_empty() {
+        return None;
+    }
+    let middle = spacing.len() / 2;
+    let (_, median, _) = spacing.select_nth_unstable_by(middle, f64::total_cmp);
+    Some(*median)
 }

@@ -2,7 +2,12 @@
 //! the measurement is interpolated linearly between its neighbours.
 
 use super::log::{ChannelLog, Log, RawLog};
+use super::IdentifyError;
 use pid_nostd::Twist;
+
+/// The longest grid [`resample`] builds, samples: 24 h at 50 Hz. A longer span is a log
+/// whose times are not in seconds (or one wild time), not a robot's day.
+pub const MAX_GRID_SAMPLES: usize = 24 * 3600 * 50;
 
 /// A value with its time, s.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,20 +24,31 @@ const ON_GRID_PERIODS: f64 = 1e-6;
 
 /// The grid from the first time both a command and a measurement exist to the last
 /// measurement. Empty when either series is.
-pub fn resample(raw: &RawLog, period_s: f64) -> Log {
+///
+/// # Errors
+/// A grid longer than [`MAX_GRID_SAMPLES`] (checked before anything is allocated).
+pub fn resample(raw: &RawLog, period_s: f64) -> Result<Log, IdentifyError> {
     let (Some(c0), Some(m0), Some(m_end)) = (
         raw.commands.first(),
         raw.measurements.first(),
         raw.measurements.last(),
     ) else {
-        return Log::default();
+        return Ok(Log::default());
     };
     let start = c0.t_s.max(m0.t_s);
     let span = m_end.t_s - start;
     if span.is_nan() || span < 0.0 {
-        return Log::default();
+        return Ok(Log::default());
     }
-    let n = (span / period_s + ON_GRID_PERIODS).floor() as usize + 1;
+    let periods = (span / period_s + ON_GRID_PERIODS).floor();
+    if periods.is_nan() || periods >= MAX_GRID_SAMPLES as f64 {
+        return Err(IdentifyError::new(format!(
+            "the log spans {span} s (t = {start} to {}), over 24 h of {:.0} Hz samples; is `t` in seconds?",
+            m_end.t_s,
+            1.0 / period_s
+        )));
+    }
+    let n = periods as usize + 1;
     let eps = ON_GRID_PERIODS * period_s;
     let mut log = Log {
         t_s: Vec::with_capacity(n),
@@ -76,7 +92,7 @@ pub fn resample(raw: &RawLog, period_s: f64) -> Log {
         log.linear.measured.push(measured.linear);
         log.angular.measured.push(measured.angular);
     }
-    log
+    Ok(log)
 }
 
 #[cfg(test)]
@@ -99,7 +115,7 @@ mod tests {
             commands: on.clone(),
             measurements: on.clone(),
         };
-        let log = resample(&raw, 0.02);
+        let log = resample(&raw, 0.02).unwrap();
         assert_eq!(log.len(), 10);
         assert_eq!(
             log.linear.command,
@@ -116,7 +132,7 @@ mod tests {
                 .map(|k| timed(0.005 + k as f64 * 0.01, k as f64, 0.0))
                 .collect(),
         };
-        let log = resample(&raw, 0.02);
+        let log = resample(&raw, 0.02).unwrap();
         assert_eq!(log.t_s[0], 0.005);
         // t = 0.045: the command of t = 0.04 is held; the measurement is the ramp's 4.0.
         assert_eq!(log.linear.command[2], 1.0);
