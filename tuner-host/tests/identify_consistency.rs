@@ -48,27 +48,27 @@ fn assert_minimum(found: &FopdtParams, other: &FopdtParams, linear: bool, log: &
     let at = estimation_cost(&plant(*found).unwrap(), log, split);
     let nudges = [
         FopdtParams {
-            gain: found.gain * 1.005,
+            gain: found.gain * 1.001,
             ..*found
         },
         FopdtParams {
-            gain: found.gain * 0.995,
+            gain: found.gain * 0.999,
             ..*found
         },
         FopdtParams {
-            time_constant_s: found.time_constant_s * 1.005,
+            time_constant_s: found.time_constant_s * 1.001,
             ..*found
         },
         FopdtParams {
-            time_constant_s: found.time_constant_s * 0.995,
+            time_constant_s: found.time_constant_s * 0.999,
             ..*found
         },
         FopdtParams {
-            dead_time_s: found.dead_time_s + 0.002,
+            dead_time_s: found.dead_time_s + 0.0004,
             ..*found
         },
         FopdtParams {
-            dead_time_s: found.dead_time_s - 0.002,
+            dead_time_s: found.dead_time_s - 0.0004,
             ..*found
         },
     ];
@@ -137,12 +137,12 @@ fn a_log_that_starts_moving_is_fit_as_the_preset_runs_it_from_rest() {
         .unwrap()
         .with_noise(SensorNoise::new(0.005, 0.005, 4))
         .unwrap();
-    // Two seconds of driving before the log starts.
+    // Two seconds of driving before a short log starts (its start-up is a large part).
     plant.reset();
     for _ in 0..100 {
         plant.step(Twist::new(0.6, -0.4));
     }
-    let commands = logs::steps(60.0, 4, Twist::new(1.0, 1.0));
+    let commands = logs::steps(10.0, 4, Twist::new(1.0, 1.0));
     let mut y = plant.step(Twist::new(0.6, -0.4));
     let measured: Vec<Twist<f32>> = commands
         .iter()

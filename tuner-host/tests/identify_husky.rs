@@ -59,3 +59,26 @@ fn a_husky_variant_is_recovered_from_its_training_route_log() {
         assert_eq!(f.wheel_radius_m, truth.wheel_radius_m);
     }
 }
+
+#[test]
+fn the_written_husky_keeps_the_base_parameters_sensor_noise() {
+    let truth = HuskyParams::A200.variant(1, &VariantBounds::default());
+    let mut plant = AnyPlant::Husky(Husky::new(truth).unwrap());
+    let (u, y) = logs::closed_loop(&mut plant, Gains::new(1.0, 5.0, 0.0), &Route::train());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("step_train.csv");
+    logs::write_csv(&path, &u, &y);
+    let log = Log::read(&path, &Topics::default()).unwrap();
+    let base = HuskyParams {
+        noise: plant_model::SensorNoise::new(0.004, 0.01, 77),
+        ..HuskyParams::default()
+    };
+    let fit = tuner_host::identify::husky_fit::fit_husky(&log, log.split(0.3), &base);
+    assert_eq!(fit.params.noise, base.noise);
+    // The preset's own (no noise) stays none.
+    let id = identify(&log, ModelKind::Husky, 0.3).unwrap();
+    let AnyPlant::Husky(found) = id.plant else {
+        panic!("{:?}", id.plant)
+    };
+    assert_eq!(found.params().noise, HuskyParams::default().noise);
+}
