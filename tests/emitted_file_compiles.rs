@@ -9,7 +9,7 @@ use tuner_host::evaluation::ScalarKind;
 use tuner_host::genome::Fitness;
 use tuner_host::outputs::emit::{render, GainsFile, Provenance};
 
-fn sample_file(scalar: ScalarKind) -> String {
+fn sample_file(scalar: ScalarKind, plant_params: Vec<u32>) -> String {
     let mut linear = PidConfig::new(Gains::new(0.52, 3.1e-3, 1.25e-7), 0.02, -1.0, 1.0);
     linear.output_rate_limit = Some(4.0);
     linear.derivative_filter_s = 0.04;
@@ -26,7 +26,13 @@ fn sample_file(scalar: ScalarKind) -> String {
             generations: 100,
             population: 20,
         },
-        plant: "husky".into(),
+        plant: if plant_params.is_empty() {
+            "husky"
+        } else {
+            "fopdt"
+        }
+        .into(),
+        plant_params,
         scalar,
         ae_train: Fitness {
             linear: 0.02,
@@ -43,8 +49,18 @@ fn sample_file(scalar: ScalarKind) -> String {
     })
 }
 
-/// Builds the emitted file of `scalar` both ways in a fresh `no_std` crate.
-fn compiles_in_a_no_std_crate(scalar: ScalarKind) {
+/// Builds the emitted file of `scalar` both ways in a fresh `no_std` crate that depends
+/// on nothing but `pid-nostd` (`PLANT_PARAMS`, when there, is a plain `&[u32]`).
+fn compiles_in_a_no_std_crate(scalar: ScalarKind, plant_params: Vec<u32>) {
+    let check_params = if plant_params.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " && PLANT_PARAMS.len() == {} && gains::PLANT_PARAMS[0] == {}",
+            plant_params.len(),
+            plant_params[0]
+        )
+    };
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
     let krate = dir.path();
@@ -59,21 +75,24 @@ fn compiles_in_a_no_std_crate(scalar: ScalarKind) {
         ),
     )
     .unwrap();
-    let text = sample_file(scalar);
+    let text = sample_file(scalar, plant_params);
     std::fs::write(krate.join("gains.rs"), &text).unwrap();
     std::fs::write(krate.join("src/gains.rs"), &text).unwrap();
     std::fs::write(
         krate.join("src/lib.rs"),
-        "//! Includes the emitted file both ways.\n#![no_std]\n#![deny(warnings, missing_docs)]\n\
-         include!(\"../gains.rs\");\n/// As a module.\npub mod gains;\n\
-         /// Both configurations build a controller.\npub fn build() -> bool {\n\
-         ::pid_nostd::DualPid::new(CONFIG).is_ok() && ::pid_nostd::DualPid::new(gains::CONFIG).is_ok()\n\
-         && gains::PLANT.len() == 5 && SAMPLE_TIME_S > 0.0\n}\n",
+        format!(
+            "//! Includes the emitted file both ways.\n#![no_std]\n#![deny(warnings, missing_docs)]\n\
+             include!(\"../gains.rs\");\n/// As a module.\npub mod gains;\n\
+             /// Both configurations build a controller.\npub fn build() -> bool {{\n\
+             ::pid_nostd::DualPid::new(CONFIG).is_ok() && ::pid_nostd::DualPid::new(gains::CONFIG).is_ok()\n\
+             && gains::PLANT.len() == 5 && SAMPLE_TIME_S > 0.0{check_params}\n}}\n"
+        ),
     )
     .unwrap();
     let target_dir = root
         .join("target")
         .join(format!("emit-check-{}", scalar.name()));
+    // (The same target dir for the file with PLANT_PARAMS: pid-nostd is built once.)
     let out = Command::new(env!("CARGO"))
         .args(["build", "--quiet", "--target", "thumbv7em-none-eabihf"])
         .current_dir(krate)
@@ -90,10 +109,21 @@ fn compiles_in_a_no_std_crate(scalar: ScalarKind) {
 
 #[test]
 fn emitted_f32_file_compiles_in_a_no_std_crate_for_thumbv7em() {
-    compiles_in_a_no_std_crate(ScalarKind::F32);
+    compiles_in_a_no_std_crate(ScalarKind::F32, Vec::new());
+}
+
+#[test]
+fn a_file_with_plant_params_compiles_with_only_pid_nostd() {
+    let fopdt = plant_model::FopdtParams {
+        gain: 1.3,
+        time_constant_s: 0.4,
+        dead_time_s: 0.05,
+    };
+    let plant = plant_model::AnyPlant::Fopdt(plant_model::Fopdt::new(fopdt, fopdt).unwrap());
+    compiles_in_a_no_std_crate(ScalarKind::F32, plant.to_words().to_vec());
 }
 
 #[test]
 fn emitted_i16f16_file_compiles_in_a_no_std_crate_for_thumbv7em() {
-    compiles_in_a_no_std_crate(ScalarKind::I16f16);
+    compiles_in_a_no_std_crate(ScalarKind::I16f16, Vec::new());
 }

@@ -31,6 +31,9 @@ int main(void) {
     bits(GAINS_SAMPLE_TIME_S);
     loop(&GAINS_CONFIG.linear);
     loop(&GAINS_CONFIG.angular);
+    for (size_t i = 0; i < sizeof GAINS_PLANT_PARAMS / sizeof GAINS_PLANT_PARAMS[0]; i++) {
+        printf("%08x\n", (unsigned)GAINS_PLANT_PARAMS[i]);
+    }
     return 0;
 }
 "#;
@@ -76,6 +79,14 @@ fn emitted_header_compiles_and_holds_the_exact_floats() {
     angular.setpoint_weight = 0.7;
     angular.feed_forward = 1e-30;
     let config = DualPidConfig { linear, angular };
+    let fopdt = plant_model::FopdtParams {
+        gain: 1.2936039,
+        time_constant_s: 0.39977258,
+        dead_time_s: 0.049970433,
+    };
+    let words = plant_model::AnyPlant::Fopdt(plant_model::Fopdt::new(fopdt, fopdt).unwrap())
+        .to_words()
+        .to_vec();
     let text = render_c(&GainsFile {
         provenance: Provenance {
             command: "tuner-host --emit gains.h".into(),
@@ -86,6 +97,8 @@ fn emitted_header_compiles_and_holds_the_exact_floats() {
             population: 20,
         },
         plant: "fopdt".into(),
+        // A plant from --plant-config: its parameters ride along as words.
+        plant_params: words.clone(),
         scalar: ScalarKind::F32,
         ae_train: Fitness {
             linear: 0.02,
@@ -121,5 +134,6 @@ fn emitted_header_compiles_and_holds_the_exact_floats() {
     let mut want = vec!["fopdt".to_string(), format!("{:08x}", 0.02f32.to_bits())];
     want.extend(expected(&config.linear));
     want.extend(expected(&config.angular));
+    want.extend(words.iter().map(|w| format!("{w:08x}")));
     assert_eq!(printed.lines().collect::<Vec<_>>(), want);
 }

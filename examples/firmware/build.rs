@@ -4,7 +4,10 @@
 //! relative to this directory or absolute), by default the checked-in `gains.rs`, or
 //! `gains_q16.rs` when building for `thumbv6m-none-eabi` (no FPU: fixed point). It is
 //! copied to `$OUT_DIR/gains.rs`, which `src/lib.rs` includes. Its scalar type, read
-//! from the `CONFIG` line, sets `cfg(gains_scalar = "f32" | "i16f16")`.
+//! from the `CONFIG` line, sets `cfg(gains_scalar = "f32" | "i16f16")`; a file tuned on a
+//! `--plant-config` plant carries its parameters as `PLANT_PARAMS`, which sets
+//! `cfg(gains_plant_params)` (the firmware then rebuilds that plant, not the preset's
+//! defaults).
 
 use std::path::{Path, PathBuf};
 use std::{env, fs, process};
@@ -12,6 +15,7 @@ use std::{env, fs, process};
 const CONFIG_F32: &str = "pub const CONFIG: ::pid_nostd::DualPidConfig<f32> = ";
 const CONFIG_I16F16: &str =
     "pub const CONFIG: ::pid_nostd::DualPidConfig<::pid_nostd::fixed::types::I16F16> = ";
+const PLANT_PARAMS: &str = "pub const PLANT_PARAMS: &[u32] = ";
 
 fn main() {
     if let Err(message) = run() {
@@ -27,6 +31,7 @@ fn run() -> Result<(), String> {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo::rustc-check-cfg=cfg(gains_scalar, values(\"f32\", \"i16f16\"))");
+    println!("cargo::rustc-check-cfg=cfg(gains_plant_params)");
 
     let gains = match env::var_os("GAINS_RS") {
         Some(path) if !path.is_empty() => PathBuf::from(path),
@@ -47,6 +52,9 @@ fn run() -> Result<(), String> {
         ));
     };
     println!("cargo:rustc-cfg=gains_scalar=\"{scalar}\"");
+    if text.lines().any(|l| l.starts_with(PLANT_PARAMS)) {
+        println!("cargo:rustc-cfg=gains_plant_params");
+    }
     copy(&gains, &out.join("gains.rs"))?;
 
     copy(Path::new("memory.x"), &out.join("memory.x"))?;

@@ -5,7 +5,8 @@
 #  2. checks the firmware's panic-free f32 formatting against core's `{:?}` on the host;
 #  3. runs the firmware under QEMU on the Cortex-M4F (f32, mps2-an386) and the Cortex-M0
 #     (I16F16, microbit) and diffs its lines with `tuner-host evaluate` on the same file:
-#     byte for byte;
+#     byte for byte; and the same on a plant identified from the committed bag
+#     (a gains file with PLANT_PARAMS);
 #  4. builds both binaries for both targets with the panic-never handler (links only if
 #     no panic is reachable), after clippy;
 #  5. prints flash/RAM and the update figures (figures.sh).
@@ -59,6 +60,21 @@ evaluate "$fw/gains.rs" >"$tmp/host-f32.txt"
 cat "$tmp/m4.txt"
 diff "$tmp/host-f32.txt" "$tmp/m4.txt"
 echo "= tuner-host evaluate --gains examples/firmware/gains.rs, byte for byte"
+
+step "Cortex-M4F on an identified plant (PLANT_PARAMS) = tuner-host evaluate"
+# The README's "Your own robot" loop: identify the committed bag, tune on the identified
+# plant (--plant-config) and emit; the file carries the plant's parameters, so the
+# firmware rebuilds that plant and prints the same lines. (~30 s: one firmware rebuild.)
+"$tuner" identify --log "$root/tuner-host/tests/fixtures/robot_fopdt.mcap" --out "$tmp/plant.toml"
+"$tuner" --algorithm ep-plus --budget 60 --plant fopdt --plant-config "$tmp/plant.toml" \
+    --emit "$tmp/gains_identified.rs" --out "$tmp/identified-run" --quiet
+grep -q '^pub const PLANT_PARAMS: &\[u32\] = &\[$' "$tmp/gains_identified.rs"
+(cd "$fw" && GAINS_RS="$tmp/gains_identified.rs" cargo build --release --locked --bin firmware)
+(cd "$fw" && GAINS_RS="$tmp/gains_identified.rs" timeout 300 cargo run --release --locked --bin firmware) >"$tmp/m4-identified.txt"
+evaluate "$tmp/gains_identified.rs" >"$tmp/host-identified.txt"
+cat "$tmp/m4-identified.txt"
+diff "$tmp/host-identified.txt" "$tmp/m4-identified.txt"
+echo "= tuner-host evaluate --gains <identified plant's gains.rs>, byte for byte"
 
 step "Cortex-M0 (I16F16) under QEMU microbit = tuner-host evaluate"
 (cd "$fw" && cargo build --release --locked --target thumbv6m-none-eabi --bin firmware)

@@ -52,6 +52,7 @@ fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
             population: u.arbitrary()?,
         },
         plant: u.choose(&["husky", "morse-like", "fopdt"])?.to_string(),
+        plant_params: u.arbitrary()?,
         scalar: if u.arbitrary()? {
             ScalarKind::I16f16
         } else {

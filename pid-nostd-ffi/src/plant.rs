@@ -6,9 +6,9 @@
 
 use crate::config::PidTwistF32;
 use crate::error::{self, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_FIELD_STORAGE};
-use core::mem::{size_of, MaybeUninit};
 use crate::storage::{self, fits, magic, Storage};
 use core::fmt::{self, Write};
+use core::mem::{size_of, MaybeUninit};
 use plant_model::{AnyPlant, Plant, Route};
 
 #[path = "../../examples/firmware/src/shortest.rs"]

@@ -174,11 +174,8 @@ impl<T: Scalar> Coefficients<T> {
                 // A step under one LSB: the output could never move; a few LSB: it would
                 // slew at a rate up to one LSB per sample slower than asked.
                 let exact = rate.to_f32() * h.to_f32();
-                let max_step = accurate(
-                    rate.mul_sat(h),
-                    exact,
-                    "output_rate_limit * sample_time_s",
-                )?;
+                let max_step =
+                    accurate(rate.mul_sat(h), exact, "output_rate_limit * sample_time_s")?;
                 (max_step, true)
             }
             None => (T::ZERO, false),

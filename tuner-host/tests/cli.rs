@@ -175,10 +175,12 @@ fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--emit", "no/such/dir/gains.rs"], "no/such/dir", 2);
     assert_usage_error(&["--emit", "."], "directory", 2);
     assert_usage_error(&["--plant-config", "missing.toml"], "missing.toml", 1);
+    // --emit with --plant-config is allowed (the file carries PLANT_PARAMS); a missing
+    // file is still refused before anything runs.
     assert_usage_error(
         &["--plant-config", "any.toml", "--emit", "gains.rs"],
         "--plant-config any.toml",
-        2,
+        1,
     );
     assert_usage_error(&["evaluate", "--gains", "gains.rs"], "not a gains file", 1);
     assert_usage_error(

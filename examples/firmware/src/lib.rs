@@ -25,7 +25,7 @@ pub use shortest::ShortestF32;
 pub mod shortest;
 
 /// The constants `tuner-host --emit` wrote: `SAMPLE_TIME_S`, `PLANT`, `LINEAR`,
-/// `ANGULAR` and `CONFIG`.
+/// `ANGULAR` and `CONFIG`, and `PLANT_PARAMS` for a plant from `--plant-config`.
 pub mod gains {
     include!(concat!(env!("OUT_DIR"), "/gains.rs"));
 }

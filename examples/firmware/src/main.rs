@@ -1,5 +1,6 @@
 //! The host's closed loop on the MCU: `DualPid::new(gains::CONFIG)` against the
-//! `plant-model` preset `gains::PLANT`, from rest over the train and the test routes,
+//! `plant-model` preset `gains::PLANT` (with the file's `PLANT_PARAMS` when it has them: a
+//! plant from `--plant-config`), from rest over the train and the test routes,
 //! printing `route=<name> ae_linear=<v> ae_angular=<v>` for each over semihosting, then
 //! exiting 0 (1 and a message on stderr if anything fails).
 //!
@@ -13,11 +14,14 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::hio;
 use firmware::{gains, write_ae_line, GainsScalar};
 use pid_nostd::{ConfigError, DualPid};
-use plant_model::{run_episode, AnyPlant, Route};
+use plant_model::{run_episode, AnyPlant, PlantError, Route};
 
 /// What can stop the run.
 enum Failure {
+    #[cfg_attr(gains_plant_params, allow(dead_code))]
     UnknownPlant,
+    #[cfg_attr(not(gains_plant_params), allow(dead_code))]
+    PlantParams(PlantError),
     Config(ConfigError),
     Output,
 }
@@ -30,6 +34,10 @@ impl fmt::Display for Failure {
                 f.write_str(gains::PLANT)?;
                 f.write_str(" is not a plant-model preset")
             }
+            Self::PlantParams(e) => {
+                f.write_str("PLANT_PARAMS: ")?;
+                fmt::Display::fmt(e, f)
+            }
             Self::Config(e) => {
                 f.write_str("invalid CONFIG: ")?;
                 fmt::Display::fmt(e, f)
@@ -39,9 +47,21 @@ impl fmt::Display for Failure {
     }
 }
 
+/// The plant the gains were tuned on: the file's parameters.
+#[cfg(gains_plant_params)]
+fn plant() -> Result<AnyPlant, Failure> {
+    AnyPlant::from_words(gains::PLANT, gains::PLANT_PARAMS).map_err(Failure::PlantParams)
+}
+
+/// The plant the gains were tuned on: the preset's defaults.
+#[cfg(not(gains_plant_params))]
+fn plant() -> Result<AnyPlant, Failure> {
+    AnyPlant::preset(gains::PLANT).ok_or(Failure::UnknownPlant)
+}
+
 fn run() -> Result<(), Failure> {
     let mut stdout = hio::hstdout().map_err(|()| Failure::Output)?;
-    let mut plant = AnyPlant::preset(gains::PLANT).ok_or(Failure::UnknownPlant)?;
+    let mut plant = plant()?;
     let mut pid: DualPid<GainsScalar> = DualPid::new(gains::CONFIG).map_err(Failure::Config)?;
     for (name, route) in [("train", Route::train()), ("test", Route::test())] {
         let report = run_episode(&mut pid, &mut plant, &route);

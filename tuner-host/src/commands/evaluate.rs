@@ -49,10 +49,10 @@ pub struct EvaluateArgs {
     /// Route to run.
     #[arg(long, value_enum, default_value_t = RouteName::Train)]
     pub route: RouteName,
-    /// Plant preset (default: the file's PLANT).
+    /// Plant preset (default: the file's PLANT, with the file's PLANT_PARAMS if it has them).
     #[arg(long, value_enum)]
     pub plant: Option<PlantName>,
-    /// TOML file with the preset's parameters.
+    /// TOML file with the preset's parameters (instead of the file's PLANT_PARAMS).
     #[arg(long, value_name = "FILE.toml")]
     pub plant_config: Option<PathBuf>,
     /// Number type of the controller (default: the file's, which reproduces its AE).
@@ -87,7 +87,20 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     if let Some(path) = &args.csv {
         output::check_writable_file(path).map_err(|e| Failure::usage(format!("--csv {e}")))?;
     }
-    let plant = plants::load(plant_name, args.plant_config.as_deref())?;
+    // The file's own plant (its PLANT_PARAMS) unless another plant or parameters are asked.
+    let plant = if !file.plant_params.is_empty()
+        && args.plant_config.is_none()
+        && plant_name.name() == file.plant
+    {
+        plant_model::AnyPlant::from_words(&file.plant, &file.plant_params).map_err(|e| {
+            Failure::new(format!(
+                "--gains {}: PLANT_PARAMS: {e}",
+                args.gains.display()
+            ))
+        })?
+    } else {
+        plants::load(plant_name, args.plant_config.as_deref())?
+    };
     let scalar = args.scalar.unwrap_or(file.scalar);
     let closed_loop = ClosedLoop::new(plant, scalar);
     let route = args.route.route();

@@ -172,14 +172,6 @@ pub fn command_with(
                 args.scalar.name()
             )));
         }
-        // The gains file names its plant by preset only (firmware cannot read TOML), so
-        // its AE lines could not be reproduced by `evaluate` or the firmware.
-        if let Some(config) = &args.plant_config {
-            return Err(Failure::usage(format!(
-                "--emit cannot be combined with --plant-config {}: a gains file records only the preset name, so its AE lines would not reproduce",
-                config.display()
-            )));
-        }
     }
     let plant = plants::load(args.plant, args.plant_config.as_deref())?;
     let out = args.out.clone().unwrap_or_else(|| {
@@ -357,7 +349,12 @@ pub fn command_with(
         .as_ref()
         .filter(|_| !result.interrupted && !refused);
     if let Some(path) = emit {
-        let file = run_files::gains_file(&settings, args.plant.name(), &result, &verdict);
+        let mut file = run_files::gains_file(&settings, args.plant.name(), &result, &verdict);
+        // Firmware cannot read TOML: a plant from --plant-config rides along as words
+        // (`PLANT_PARAMS`), so `evaluate` and the firmware rebuild the very plant.
+        if args.plant_config.is_some() {
+            file.plant_params = plant.to_words().to_vec();
+        }
         run_files::write_gains(path, &file).map_err(Failure::new)?;
     }
     if !args.quiet {

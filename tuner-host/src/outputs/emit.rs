@@ -98,6 +98,7 @@ mod tests {
                 population: 20,
             },
             plant: "husky".into(),
+            plant_params: Vec::new(),
             scalar: ScalarKind::F32,
             ae_train: Fitness {
                 linear: 0.031_234_5,
@@ -227,6 +228,28 @@ mod tests {
         // A line removed leaves a file that says less; a mangled one is rejected.
         assert!(parse(&text.replace("// warning: two\n", "")).is_ok_and(|f| f.warnings.len() == 1));
         assert!(parse(&text.replace("// warning: two\n", "// warning:two\n")).is_err());
+    }
+
+    #[test]
+    fn plant_params_round_trip_in_both_forms_and_an_edited_word_is_refused() {
+        let plant = plant_model::AnyPlant::preset("husky").expect("a preset");
+        let file = GainsFile {
+            plant_params: plant.to_words().to_vec(),
+            ..sample()
+        };
+        for form in [Form::Rust, Form::C] {
+            let text = form.render(&file);
+            assert!(text.contains("mass_kg = 56.582"), "{text}");
+            assert!(text.contains("substeps = "), "{text}");
+            assert_eq!(form.parse(&text), Ok(file.clone()));
+            // Each word is on its own line after the preset name; flip one bit of the first.
+            let first = format!("{:#010x}", file.plant_params[0]);
+            let edited = format!("{:#010x}", file.plant_params[0] ^ 1);
+            assert!(form.parse(&text.replacen(&first, &edited, 1)).is_err());
+        }
+        // Without parameters, no PLANT_PARAMS at all (the bytes of files before it).
+        assert!(!render(&sample()).contains("PLANT_PARAMS"));
+        assert!(!render_c(&sample()).contains("PLANT_PARAMS"));
     }
 
     #[test]

@@ -27,6 +27,7 @@ pub fn gains_file(
             population: settings.population,
         },
         plant: plant.to_string(),
+        plant_params: Vec::new(),
         scalar: settings.scalar,
         ae_train: result.ae_train,
         ae_test: result.ae_test,

@@ -5,6 +5,8 @@
 //! ```c
 //! static const float GAINS_SAMPLE_TIME_S = 0.02f;
 //! static const char GAINS_PLANT[] = "husky";
+//! /* with --plant-config: the plant's parameters, as plant_model::AnyPlant::to_words */
+//! static const uint32_t GAINS_PLANT_PARAMS[] = { 0x3fa66666u, /* linear.gain = 1.3 */ ... };
 //! static const DualPidConfigF32 GAINS_CONFIG = { .linear = { .gains = {.kp = ...}, ... } };
 //! ```
 //!
@@ -16,7 +18,7 @@
 //! `f32` only: the C library runs `DualPid<f32>`.
 
 use super::file::{GainsFile, ParseError};
-use super::parse::{after, bad, comment_header, exactly, header_lines, number};
+use super::parse::{after, bad, comment_header, exactly, header_lines, number, plant_params};
 use super::render;
 use crate::evaluation::ScalarKind;
 use pid_nostd::{DualPidConfig, PidConfig};
@@ -29,6 +31,7 @@ use std::fmt::Write as _;
 const GUARD: &str = "EVOPID_GAINS_H";
 const SAMPLE_TIME: &str = "static const float GAINS_SAMPLE_TIME_S = ";
 const PLANT: &str = "static const char GAINS_PLANT[] = ";
+const PLANT_PARAMS_OPEN: &str = "static const uint32_t GAINS_PLANT_PARAMS[] = {";
 
 const ANTI_WINDUP: [(u32, &str); 3] = [
     (PID_ANTI_WINDUP_CONDITIONAL, "PID_ANTI_WINDUP_CONDITIONAL"),
@@ -118,6 +121,23 @@ pub fn render_c(file: &GainsFile) -> String {
         "/* The plant-model preset the gains were tuned against. */"
     );
     let _ = writeln!(out, "{PLANT}{:?};", file.plant);
+    if !file.plant_params.is_empty() {
+        let _ = writeln!(
+            out,
+            "/* The parameters of the plant the gains were tuned against (--plant-config), in the\n   order of plant_model::AnyPlant::word_names: a float as its bits. */"
+        );
+        let _ = writeln!(out, "{PLANT_PARAMS_OPEN}");
+        let names = plant_model::AnyPlant::word_names(&file.plant);
+        for (i, &word) in file.plant_params.iter().enumerate() {
+            let name = names.get(i).copied().unwrap_or("(extra word)");
+            let _ = writeln!(
+                out,
+                "    {word:#010x}u, /* {} */",
+                render::word_comment(name, word)
+            );
+        }
+        let _ = writeln!(out, "}};");
+    }
     let _ = writeln!(
         out,
         "/* The whole controller setup the gains were tuned with: pass it to dual_pid_init(). */"
@@ -229,6 +249,7 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
         .to_string();
     let file = GainsFile {
         provenance,
+        plant_params: plant_params(text, PLANT_PARAMS_OPEN, "    ", "};")?,
         plant,
         scalar: ScalarKind::F32,
         ae_train,

@@ -28,6 +28,11 @@ pub struct GainsFile {
     pub provenance: Provenance,
     /// The plant-model preset name the gains were tuned against (`PLANT`).
     pub plant: String,
+    /// The parameters of that plant when they were not the preset's defaults
+    /// (`--plant-config`), as `plant_model::AnyPlant::to_words` writes them
+    /// (`PLANT_PARAMS`, read back by `AnyPlant::from_words`); empty for the defaults, and
+    /// then the file has no `PLANT_PARAMS`.
+    pub plant_params: Vec<u32>,
     /// The number type the controller was tuned (and must run) with; it sets the type of
     /// `LINEAR`, `ANGULAR` and `CONFIG`.
     pub scalar: ScalarKind,

@@ -1,7 +1,7 @@
 //! Reading a gains file back, strictly.
 
 use super::file::{GainsFile, ParseError, Provenance};
-use super::render::{literal, render, type_name, HEADER, I16F16_PATH};
+use super::render::{literal, render, type_name, HEADER, I16F16_PATH, PLANT_PARAMS_OPEN};
 use crate::evaluation::ScalarKind;
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
@@ -210,6 +210,39 @@ pub(super) fn exactly(text: &str, again: &str, file: GainsFile) -> Result<GainsF
     Ok(file)
 }
 
+/// The words of `PLANT_PARAMS` (empty when the file has none): the block from the line
+/// `open` to the line `close`, one word a line, `<lead><hex>` then a comma (the comment
+/// after it is checked by the byte comparison with the rendered file).
+pub(super) fn plant_params(
+    text: &str,
+    open: &str,
+    lead: &str,
+    close: &str,
+) -> Result<Vec<u32>, ParseError> {
+    let mut lines = text.lines().skip_while(|l| *l != open);
+    if lines.next().is_none() {
+        return Ok(Vec::new());
+    }
+    let mut words = Vec::new();
+    for line in lines.by_ref() {
+        if line == close {
+            return Ok(words);
+        }
+        let hex = line
+            .strip_prefix(lead)
+            .and_then(|r| r.split_once(','))
+            .and_then(|(w, _)| w.strip_prefix("0x"))
+            .ok_or_else(|| bad(format!("PLANT_PARAMS: unreadable line `{}`", line.trim())))?;
+        let hex = hex.strip_suffix('u').unwrap_or(hex);
+        words.push(u32::from_str_radix(hex, 16).map_err(|_| {
+            bad(format!(
+                "PLANT_PARAMS: `{hex}` is not a 32-bit hexadecimal word"
+            ))
+        })?);
+    }
+    Err(bad("PLANT_PARAMS: no closing line"))
+}
+
 /// Reads a file that [`render`] wrote.
 ///
 /// # Errors
@@ -251,6 +284,7 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
     )?;
     let file = GainsFile {
         provenance,
+        plant_params: plant_params(text, PLANT_PARAMS_OPEN, "    ", "];")?,
         plant,
         scalar: kind,
         ae_train,

@@ -136,6 +136,42 @@ pub(super) fn comment_header(file: &GainsFile) -> String {
     out
 }
 
+/// The opening line of `PLANT_PARAMS`; one word a line follows, then `];`.
+pub(super) const PLANT_PARAMS_OPEN: &str = "pub const PLANT_PARAMS: &[u32] = &[";
+
+/// Whether the word called `name` (`AnyPlant::word_names`) is an integer, not `f32` bits.
+pub(super) fn is_integer_word(name: &str) -> bool {
+    name == "substeps" || name.ends_with("extra_delay_samples") || name.starts_with("noise.seed")
+}
+
+/// What a word stands for, for the comment after it: `name = value`.
+pub(super) fn word_comment(name: &str, word: u32) -> String {
+    if is_integer_word(name) {
+        format!("{name} = {word}")
+    } else {
+        format!("{name} = {:?}", f32::from_bits(word))
+    }
+}
+
+/// `PLANT_PARAMS`, when the file carries the plant's parameters.
+fn write_plant_params(out: &mut String, file: &GainsFile) {
+    if file.plant_params.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "/// The parameters of the plant the gains were tuned against (`--plant-config`), for\n\
+         /// `plant_model::AnyPlant::from_words(PLANT, PLANT_PARAMS)`: an `f32` as its bits."
+    );
+    let _ = writeln!(out, "{PLANT_PARAMS_OPEN}");
+    let names = plant_model::AnyPlant::word_names(&file.plant);
+    for (i, &word) in file.plant_params.iter().enumerate() {
+        let name = names.get(i).copied().unwrap_or("(extra word)");
+        let _ = writeln!(out, "    {word:#010x}, // {}", word_comment(name, word));
+    }
+    let _ = writeln!(out, "];");
+}
+
 /// The file's text. Deterministic: the same `GainsFile` gives the same bytes.
 pub fn render(file: &GainsFile) -> String {
     let c = &file.config;
@@ -160,6 +196,7 @@ pub fn render(file: &GainsFile) -> String {
         "/// The plant-model preset the gains were tuned against."
     );
     let _ = writeln!(out, "pub const PLANT: &str = {:?};", file.plant);
+    write_plant_params(&mut out, file);
     let _ = writeln!(out, "/// Gains of the linear-velocity loop.");
     let _ = writeln!(
         out,
