@@ -55,6 +55,14 @@
 // type, so its feature would do nothing (fixed point only; `float` never reports it).
 #define PID_ERROR_VANISHES 2560
 
+// A coefficient computed from the named field is more than 1 % off its exact value in the
+// number type (fixed point only; `float` never reports it).
+#define PID_ERROR_IMPRECISE 2816
+
+// The configuration was refused for a reason this version of the C API has no code for
+// (the Rust `ConfigError` is non-exhaustive); its field bits are `PID_FIELD_UNKNOWN`.
+#define PID_ERROR_OTHER 3072
+
 // The named field holds no value of its enumeration (`anti_windup`, `derivative_on`), or
 // no preset has the given name (`PID_FIELD_PRESET`).
 #define PID_ERROR_UNKNOWN_VALUE 1536

@@ -3,8 +3,8 @@
 
 use crate::config::{PidConfigF32, PidGainsF32, PidTermsF32};
 use crate::error::{self, PID_FIELD_CONFIG, PID_FIELD_OUT, PID_FIELD_STORAGE};
-use core::mem::{size_of, MaybeUninit};
 use crate::storage::{self, fits, magic, Storage};
+use core::mem::{size_of, MaybeUninit};
 use pid_nostd::{Pid, PidConfig};
 
 /// Words of a `PidF32`: the controller (92 bytes today) and a word that marks it
@@ -18,8 +18,8 @@ pub const PID_F32_WORDS: usize = 26;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct PidF32 {
-    /// `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
-    /// plain integers would read as if initialised.
+    // `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
+    // plain integers would read as if initialised.
     opaque: [MaybeUninit<u32>; PID_F32_WORDS],
 }
 

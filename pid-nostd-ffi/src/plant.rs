@@ -6,9 +6,9 @@
 
 use crate::config::PidTwistF32;
 use crate::error::{self, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_FIELD_STORAGE};
-use core::mem::{size_of, MaybeUninit};
 use crate::storage::{self, fits, magic, Storage};
 use core::fmt::{self, Write};
+use core::mem::{size_of, MaybeUninit};
 use plant_model::{AnyPlant, Plant, Route};
 
 #[path = "../../examples/firmware/src/shortest.rs"]
@@ -23,8 +23,8 @@ pub const PID_PLANT_WORDS: usize = 96;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct PidPlant {
-    /// `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
-    /// plain integers would read as if initialised.
+    // `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
+    // plain integers would read as if initialised.
     opaque: [MaybeUninit<u64>; PID_PLANT_WORDS],
 }
 

@@ -174,13 +174,17 @@ pub(crate) unsafe fn write_c_text(buf: *mut u8, capacity: usize, text: &[&str]) 
         if written + 1 >= capacity {
             break;
         }
-        // SAFETY: `written < capacity - 1`, inside the buffer the contract makes valid
-        // for writes; `u8` has alignment 1.
-        unsafe { buf.add(written).write(byte) };
+        // SAFETY: `written < capacity - 1`: the offset stays inside the buffer the
+        // contract makes valid for writes.
+        let slot = unsafe { buf.add(written) };
+        // SAFETY: in the buffer (above); `u8` has alignment 1.
+        unsafe { slot.write(byte) };
         written += 1;
     }
-    // SAFETY: `written <= capacity - 1`, inside the buffer.
-    unsafe { buf.add(written).write(0) };
+    // SAFETY: `written <= capacity - 1`: inside the buffer.
+    let end = unsafe { buf.add(written) };
+    // SAFETY: in the buffer (above).
+    unsafe { end.write(0) };
     total
 }
 

@@ -160,9 +160,12 @@ impl<T: Scalar> Coefficients<T> {
                 let tt = positive(tracking_time_s, "tracking_time_s")?;
                 // Past h/Tt = 1 the correction overshoots the limit and the output chatters
                 // around it; Tt < h therefore acts as Tt = h (back to the limit in one step).
-                let gain = h.checked_div(tt).map_or(T::ONE, |gain| gain.min_of(T::ONE));
+                // Rounded to nearest: truncated, a few-LSB h/Tt was up to 1 LSB short.
+                let gain = h
+                    .checked_div_nearest(tt)
+                    .map_or(T::ONE, |gain| gain.min_of(T::ONE));
                 // Fixed point: a Tt so long that h/Tt is a few LSB tracks at the wrong
-                // speed (truncated up to 1 LSB), under one LSB not at all.
+                // speed, under half an LSB not at all.
                 let exact = (h.to_f32() / tt.to_f32()).min(1.0);
                 let gain = accurate(gain, exact, "sample_time_s / tracking_time_s")?;
                 (Windup::BackCalculation, gain)
@@ -174,8 +177,9 @@ impl<T: Scalar> Coefficients<T> {
                 // A step under one LSB: the output could never move; a few LSB: it would
                 // slew at a rate up to one LSB per sample slower than asked.
                 let exact = rate.to_f32() * h.to_f32();
+                // Rounded to nearest (and saturated), from the exact product.
                 let max_step = accurate(
-                    rate.mul_sat(h),
+                    T::from_accumulator(rate.mul_accumulate(h)),
                     exact,
                     "output_rate_limit * sample_time_s",
                 )?;

@@ -218,15 +218,17 @@ pub enum ConfigError {
     Vanishes(&'static str),
     /// The named coefficient is representable but more than [`MAX_COEFFICIENT_ERROR`]
     /// off its exact value in the scalar type (fixed point), e.g. `h / Tt` a few LSB wide:
-    /// `Tt` = 100 s at 50 Hz in `I16F16` is 13 LSB, 3.5 % slower tracking than asked.
+    /// `Tt` = 200 s at 50 Hz in `I16F16` gives 7 LSB for 6.555, tracking 6.8 % faster
+    /// than asked.
     Imprecise(&'static str),
 }
 
 /// Largest relative quantisation error [`Pid::new`](crate::Pid::new) accepts in the
 /// coefficients that set a time scale of their own (`h / Tt` of back-calculation and
-/// `rate · h` of the slew limit): 1 %. In `I16F16` at 50 Hz that allows `Tt` up to about
-/// 13 s and a rate limit from about 0.08 units/s; the sample time itself has
-/// [`MAX_SAMPLE_TIME_ERROR`](crate::MAX_SAMPLE_TIME_ERROR).
+/// `rate · h` of the slew limit, both rounded to nearest): 1 %. A coefficient of at least
+/// 50 LSB is always within it: in `I16F16` at 50 Hz, `Tt` up to 26 s and a rate limit from
+/// 0.04 units/s; beyond, it depends on where the value falls between two LSB. The sample
+/// time itself has [`MAX_SAMPLE_TIME_ERROR`](crate::MAX_SAMPLE_TIME_ERROR).
 pub const MAX_COEFFICIENT_ERROR: f32 = 0.01;
 
 impl fmt::Display for ConfigError {

@@ -67,6 +67,10 @@ pub trait Scalar: Copy + PartialOrd + Debug + sealed::Sealed {
     /// `self / rhs`, or `None` when the divisor is zero or the quotient does not fit
     /// (is not finite, on floating point).
     fn checked_div(self, rhs: Self) -> Option<Self>;
+    /// [`checked_div`](Scalar::checked_div) rounded to nearest (ties away from zero) on
+    /// fixed point, where `checked_div` truncates; the same as `checked_div` on floating
+    /// point, which rounds already.
+    fn checked_div_nearest(self, rhs: Self) -> Option<Self>;
     /// `false` for NaN and the infinities; always `true` on fixed point.
     fn is_finite(self) -> bool;
 
@@ -168,6 +172,10 @@ macro_rules! impl_float {
                 } else {
                     None
                 }
+            }
+            #[inline]
+            fn checked_div_nearest(self, rhs: Self) -> Option<Self> {
+                self.checked_div(rhs)
             }
             #[inline]
             fn is_finite(self) -> bool {
@@ -280,6 +288,22 @@ macro_rules! impl_fixed {
             #[inline]
             fn checked_div(self, rhs: Self) -> Option<Self> {
                 <$t>::checked_div(self, rhs)
+            }
+            #[inline]
+            fn checked_div_nearest(self, rhs: Self) -> Option<Self> {
+                // In the wide integer type: |self| · 2^frac needs at most 2·bits − 1 bits.
+                let n = <$acc_bits>::from(self.to_bits()) << $frac;
+                let d = <$acc_bits>::from(rhs.to_bits());
+                let (n_abs, d_abs) = (n.unsigned_abs(), d.unsigned_abs());
+                // round(|n| / |d|) = (2|n| + |d|) / (2|d|), truncated; no overflow (the
+                // wide type has a bit to spare), and `checked_div` refuses d = 0.
+                let q = n_abs
+                    .checked_mul(2)?
+                    .checked_add(d_abs)?
+                    .checked_div(d_abs.checked_mul(2)?)?;
+                let q = <$acc_bits>::try_from(q).ok()?;
+                let q = if (n < 0) != (d < 0) { -q } else { q };
+                <$bits>::try_from(q).ok().map(<$t>::from_bits)
             }
             #[inline]
             fn is_finite(self) -> bool {

@@ -105,39 +105,88 @@ fn a_tiny_integral_gain_still_integrates() {
 }
 
 /// Issue 16, bug 2: a tracking gain h/Tt or a slew step rate·h that quantises to zero used
-/// to be accepted and do nothing; now `new` names it.
+/// to be accepted and do nothing; now `new` names it. And (review of the fix) one only a
+/// few LSB wide was truncated up to 31 % short; now it is rounded to nearest, and refused
+/// by name when still more than 1 % off.
 #[test]
-fn coefficients_that_would_vanish_are_refused() {
+fn coefficients_that_would_vanish_or_be_far_off_are_refused() {
     let base = PidConfig::new(Gains::new(1.0, 1.0, 0.0), H, -1.0, 1.0);
-    let tracking = PidConfig {
-        anti_windup: AntiWindup::BackCalculation {
-            tracking_time_s: 2000.0,
-        },
+    let tracking = |tracking_time_s: f32| PidConfig {
+        anti_windup: AntiWindup::BackCalculation { tracking_time_s },
         ..base
     };
-    assert_eq!(
-        Pid::new(tracking.map(I16F16::from_f32)).err(),
-        Some(ConfigError::Vanishes("sample_time_s / tracking_time_s"))
+    let slew = |rate: f32| PidConfig {
+        output_rate_limit: Some(rate),
+        ..base
+    };
+    let fixed = |c: PidConfig<f32>| Pid::new(c.map(I16F16::from_f32)).err();
+    let (tt, rate) = (
+        "sample_time_s / tracking_time_s",
+        "output_rate_limit * sample_time_s",
     );
-    // f32 represents it: accepted there.
-    assert!(Pid::new(tracking).is_ok());
+    // h/Tt = 0.26 LSB rounds to 0; 0.66 LSB rounds to 1, 53 % off; 6.56 LSB to 7, 6.8 % off.
+    assert_eq!(fixed(tracking(5000.0)), Some(ConfigError::Vanishes(tt)));
+    assert_eq!(fixed(tracking(2000.0)), Some(ConfigError::Imprecise(tt)));
+    assert_eq!(fixed(tracking(200.0)), Some(ConfigError::Imprecise(tt)));
+    // 43.7 LSB: truncated to 43 it was 1.6 % short; rounded to 44 it is 0.7 % off.
+    assert_eq!(fixed(tracking(30.0)), None);
+    // Up to 26 s it is at least 50 LSB: always within 1 %.
+    for tt_s in [0.01_f32, 0.1, 1.0, 5.0, 13.0, 20.0, 26.0] {
+        assert_eq!(fixed(tracking(tt_s)), None, "Tt = {tt_s} s");
+    }
+    // f32 represents every one of them: accepted there.
+    for tt_s in [5000.0_f32, 2000.0, 200.0] {
+        assert!(Pid::new(tracking(tt_s)).is_ok());
+    }
 
-    let slew = PidConfig {
-        output_rate_limit: Some(0.0005),
-        ..base
-    };
-    assert_eq!(
-        Pid::new(slew.map(I16F16::from_f32)).err(),
-        Some(ConfigError::Vanishes("output_rate_limit * sample_time_s"))
-    );
-    assert!(Pid::new(slew).is_ok());
-    // Just representable: accepted, and the output does move.
-    let slow = PidConfig {
-        output_rate_limit: Some(0.01),
-        ..base
-    };
-    let mut pid = Pid::new(slow.map(I16F16::from_f32)).unwrap();
+    // rate·h = 0.26 LSB (0.0002/s) rounds to 0; 0.66 LSB (0.0005/s) to 1, 52 % off.
+    assert_eq!(fixed(slew(0.0002)), Some(ConfigError::Vanishes(rate)));
+    assert_eq!(fixed(slew(0.0005)), Some(ConfigError::Imprecise(rate)));
+    assert!(Pid::new(slew(0.0005)).is_ok());
+    // 13.1 LSB, rounded to 13: 0.8 % off, accepted, and the output does move.
+    let mut pid = Pid::new(slew(0.01).map(I16F16::from_f32)).unwrap();
     assert!(pid.update(I16F16::ONE, I16F16::ZERO) > I16F16::ZERO);
+    for rate_per_s in [0.04_f32, 0.1, 1.0, 100.0] {
+        assert_eq!(fixed(slew(rate_per_s)), None, "rate {rate_per_s}/s");
+    }
+}
+
+/// The tracking gain is rounded to nearest: with Tt = 30 s, back-calculation pulls an
+/// integral beyond the limit back at 44 LSB per unit of excess and sample, not 43.
+#[test]
+fn the_tracking_gain_is_rounded_to_nearest() {
+    let h = I16F16::from_f32(H);
+    let gain = h.checked_div_nearest(I16F16::from_num(30)).unwrap();
+    assert_eq!(gain.to_bits(), 44);
+    assert_eq!(h.checked_div(I16F16::from_num(30)).unwrap().to_bits(), 43);
+    // Negative operands round the same way, away from zero.
+    let neg = (-h).checked_div_nearest(I16F16::from_num(30)).unwrap();
+    assert_eq!(neg.to_bits(), -44);
+    assert_eq!(h.checked_div_nearest(I16F16::ZERO), None);
+    assert_eq!(I16F16::MAX.checked_div_nearest(I16F16::from_bits(1)), None);
+}
+
+/// Review of issue 16: a finite reading beyond the fixed-point range is a reading at the
+/// limit (a saturated sensor), not a missing frame that holds the output forever.
+#[test]
+fn a_reading_beyond_the_range_saturates_and_only_non_finite_is_missing() {
+    assert_eq!(I16F16::checked_from_f32(40_000.0), Some(I16F16::MAX));
+    assert_eq!(I16F16::checked_from_f32(-40_000.0), Some(I16F16::MIN));
+    assert_eq!(I16F16::checked_from_f32(0.25), Some(I16F16::from_num(0.25)));
+    for missing in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        assert_eq!(I16F16::checked_from_f32(missing), None);
+        assert_eq!(f32::checked_from_f32(missing), None);
+    }
+    // The loop keeps acting on the saturated reading: the output falls to its minimum.
+    let mut pid =
+        Pid::new(PidConfig::new(Gains::new(1.0, 1.0, 0.0), H, -1.0, 1.0).map(I16F16::from_f32))
+            .unwrap();
+    let r = I16F16::from_f32(0.5);
+    let mut out = pid.update_or_hold(r, I16F16::checked_from_f32(0.5));
+    for _ in 0..10 {
+        out = pid.update_or_hold(r, I16F16::checked_from_f32(1e9));
+    }
+    assert_eq!(out, I16F16::from_num(-1));
 }
 
 /// Issue 16, bug 2: an f32 `ki·h` that overflows to infinity is refused, not run.

@@ -43,7 +43,8 @@ fn a_dropped_frame_holds_the_output_in_fixed_point() {
     use pid_nostd::fixed::types::I16F16;
     assert_eq!(I16F16::checked_from_f32(f32::NAN), None);
     assert_eq!(I16F16::checked_from_f32(f32::INFINITY), None);
-    assert_eq!(I16F16::checked_from_f32(1e6), None);
+    // A finite reading beyond the range is a (saturated) reading, not a missing one.
+    assert_eq!(I16F16::checked_from_f32(1e6), Some(I16F16::MAX));
     assert_eq!(
         I16F16::checked_from_f32(-0.75),
         Some(I16F16::from_num(-0.75))

@@ -7,7 +7,8 @@
 //! - a steady-state error (mean |e| over the step's last 0.5 s) above 2 % of the step, at
 //!   least 0.01, while the command is not held at its limit;
 //! - an AE (linear + angular) more than 20 % worse, on either route, than the SIMC rule
-//!   gets from its 3-evaluation step test on the same plant and scalar.
+//!   gets from its step test on the same plant and scalar (3 evaluations where the step
+//!   settles, more on a slow lag or an integrating plant).
 //!
 //! A setpoint the plant cannot reach with the command held at its limit (the Husky's test
 //! route asks for 0.7 m/s with 0.7 rad/s) is a fact about the route, not the gains: a
@@ -19,6 +20,7 @@ use crate::evaluation::fitness::fitness_of;
 use crate::evaluation::ClosedLoop;
 use crate::genome::{Channel, Fitness};
 use crate::search::classical::{Classical, ExperimentSettings, Rule};
+use crate::search::optimizer::Optimizer;
 use pid_nostd::{DualPidConfig, Twist};
 use plant_model::{AnyPlant, Husky, Route, Sample};
 
@@ -231,6 +233,8 @@ fn baseline(verdict: &mut Verdict, closed_loop: &ClosedLoop, ours: &[Fitness], c
             return;
         }
     };
+    // The step tests (two, more on a slow or integrating plant) and the rule's episode.
+    let evaluations = rule.experiment_evaluations() + 1;
     let simc = closed_loop.config_for(&rule.genome());
     let train = closed_loop.fitness_from_rest(&simc, &Route::train());
     let test = closed_loop.fitness_from_rest(&simc, &Route::test());
@@ -246,7 +250,7 @@ fn baseline(verdict: &mut Verdict, closed_loop: &ClosedLoop, ours: &[Fitness], c
         (false, false) => return,
     };
     verdict.warnings.push(format!(
-        "AE (linear + angular) {:.4} on the train route and {:.4} on the test route is more than 20 % worse {which} than the SIMC rule's {:.4} and {:.4} from a 3-evaluation step test on the same plant: `{command}` does better (`--algorithm ep-plus` searches further)",
+        "AE (linear + angular) {:.4} on the train route and {:.4} on the test route is more than 20 % worse {which} than the SIMC rule's {:.4} and {:.4} from a {evaluations}-evaluation step test on the same plant: `{command}` does better (`--algorithm ep-plus` searches further)",
         our_train.total(),
         our_test.total(),
         train.total(),

@@ -454,6 +454,60 @@ fn evaluate_runs_on_a_cyclone_dds_robot_and_records_a_ros2_bag() {
     );
 }
 
+/// Review of issue 12: a panic in the tuner (a bug, an unwinding thread) used to leave the
+/// last non-zero command latched on the robot; `Robot` now sends zero when dropped, and
+/// waits for the robot to acknowledge it. No robot process: the watcher is the robot.
+#[test]
+fn a_panic_while_driving_leaves_a_zero_command_on_the_robot() {
+    use tuner_host::ros2::link::{CommandType, Topics};
+    use tuner_host::ros2::live::{LoopSettings, Robot};
+    use tuner_host::ros2::safety::CommandLimits;
+    let _one = serial();
+    let domain = 167;
+    let watcher = CommandWatcher::new(domain);
+    let heard = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let heard_by_robot = std::sync::Arc::clone(&heard);
+    let driver = std::thread::spawn(move || {
+        let topics = Topics {
+            domain_id: domain,
+            cmd: "/cmd_vel".into(),
+            odom: "/odom".into(),
+            cmd_type: CommandType::TwistStamped,
+        };
+        let settings = LoopSettings {
+            lockstep: false,
+            limits: CommandLimits {
+                max_linear_m_s: 1.0,
+                max_angular_rad_s: 1.0,
+                max_linear_accel_m_s2: f32::INFINITY,
+                max_angular_accel_rad_s2: f32::INFINITY,
+            },
+            abort_error: 0.5,
+        };
+        let robot = Robot::connect(topics, settings).expect("DDS");
+        let start = Instant::now();
+        // Drive until the robot (the watcher) has heard a non-zero command.
+        while !heard_by_robot.load(std::sync::atomic::Ordering::SeqCst)
+            && start.elapsed() < Duration::from_secs(15)
+        {
+            robot
+                .send(pid_nostd::Twist::new(0.4, 0.2))
+                .expect("publish");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        panic!("a bug in the tuner while the robot moves");
+    });
+    let moving = watcher.wait_for_commands(Duration::from_secs(15));
+    heard.store(true, std::sync::atomic::Ordering::SeqCst);
+    assert!(driver.join().is_err(), "the driver thread panicked");
+    assert!(moving, "the robot never heard the non-zero commands");
+    assert_eq!(
+        watcher.last_command(),
+        Some((0.0, 0.0)),
+        "the last command must stop the robot"
+    );
+}
+
 /// A subscriber of `/cmd_vel` on `domain`, as a robot would be, remembering the newest
 /// command (by stamp).
 struct CommandWatcher {

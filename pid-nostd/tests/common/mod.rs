@@ -91,7 +91,7 @@ pub fn gains_f32() -> impl Strategy<Value = (f32, f32, f32)> {
     (0.0f32..50.0, 0.0f32..200.0, 0.0f32..5.0)
 }
 
-/// Any valid configuration (within `I16F16`'s range).
+/// Any valid configuration (within `I16F16`'s range and precision).
 pub fn spec() -> impl Strategy<Value = Spec> {
     (
         gains_f32(),
@@ -113,12 +113,14 @@ pub fn spec() -> impl Strategy<Value = Spec> {
                     output,
                     integral,
                     windup,
-                    tracking_time_s: tt,
+                    // At least 50 LSB of I16F16 for h/Tt and rate·h, which `new` then
+                    // always accepts (within `MAX_COEFFICIENT_ERROR`).
+                    tracking_time_s: tt.min(1000.0 * h),
                     derivative_on_error: on_error,
                     filter_s: tf,
                     setpoint_weight: b,
                     feed_forward: ff,
-                    rate,
+                    rate: rate.map(|r| r.max(1e-3 / h)),
                 }
             },
         )
@@ -141,6 +143,9 @@ pub fn bumpless_spec() -> impl Strategy<Value = Spec> {
             kd,
             sample_time_s: h,
             integral: (-10_000.0, 10_000.0),
+            // As in `spec`, for the new h.
+            tracking_time_s: spec.tracking_time_s.min(1000.0 * h),
+            rate: spec.rate.map(|r| r.max(1e-3 / h)),
             ..spec
         })
 }

@@ -8,7 +8,12 @@
 //! any other) and draws the rest of the first generation around those gains, Gaussian in
 //! the shared unit cube with standard deviation [`WarmStart::SPREAD`]. Since the rule's own
 //! gains are evaluated first and every search keeps its best evaluated genome, a warm
-//! search is never worse than the rule alone at any budget of at least 3 evaluations.
+//! search's best *training score* (the objective it selects by, on the training route) is
+//! never worse than the rule's once the step tests are paid for. That is all it promises:
+//! on the test route, or scored by another measure than the one it selects by, the search's
+//! pick can be worse than the rule's. The step tests cost 3 evaluations on a plant whose
+//! step settles within the experiment; more on a slow lag (the step is stretched) or an
+//! integrating plant (the step is repeated at smaller sizes until the slope is linear).
 
 use super::classical::{Classical, ExperimentSettings, Rule};
 use super::optimizer::TunerRng;
