@@ -1,6 +1,6 @@
 //! The emitted gains file compiles in a `no_std` crate for the Cortex-M4F target, both
 //! through `include!` and as `mod gains;`, without a warning (missing docs included).
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use pid_nostd::{AntiWindup, DualPidConfig, Gains, PidConfig};
 use std::path::Path;

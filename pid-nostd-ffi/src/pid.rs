@@ -18,8 +18,8 @@ pub const PID_F32_WORDS: usize = 26;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct PidF32 {
-    /// `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
-    /// plain integers would read as if initialised.
+    // `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
+    // plain integers would read as if initialised.
     opaque: [MaybeUninit<u32>; PID_F32_WORDS],
 }
 

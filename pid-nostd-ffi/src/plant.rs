@@ -23,8 +23,8 @@ pub const PID_PLANT_WORDS: usize = 96;
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct PidPlant {
-    /// `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
-    /// plain integers would read as if initialised.
+    // `MaybeUninit`: the value written here has padding bytes, which a Rust copy of
+    // plain integers would read as if initialised.
     opaque: [MaybeUninit<u64>; PID_PLANT_WORDS],
 }
 
