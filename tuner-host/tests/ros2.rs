@@ -452,6 +452,32 @@ fn evaluate_runs_on_a_cyclone_dds_robot_and_records_a_ros2_bag() {
             ("/odom".into(), "nav_msgs/msg/Odometry".into(), 301),
         ]
     );
+    // The bag is a log `identify` reads (SPEC §8): the robot is a first-order lag of
+    // 0.1 s and gain 1, which the fit finds from the one episode.
+    let o = run(
+        &["identify", "--log", "cyclone.mcap", "--out", "cyclone.toml"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let field = |line: &str, key: &str| -> f64 {
+        line.split_whitespace()
+            .find_map(|kv| kv.strip_prefix(&format!("{key}=")))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no {key} in {line}"))
+    };
+    for channel in ["linear", "angular"] {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(&format!("channel={channel} ")))
+            .unwrap_or_else(|| panic!("no {channel} line in {out}"));
+        let gain = field(line, "gain");
+        let tau = field(line, "time_constant_s");
+        assert!((gain - 1.0).abs() < 0.05, "{line}");
+        assert!((0.05..0.2).contains(&tau), "{line}");
+        assert!(field(line, "dead_time_s") < 0.1, "{line}");
+    }
+    assert!(dir.path().join("cyclone.toml").exists());
 }
 
 /// Review of issue 12: a panic in the tuner (a bug, an unwinding thread) used to leave the

@@ -26,7 +26,8 @@ mod experiments;
 
 pub use experiments::{
     relay_experiment, step_experiment, step_model, ExperimentSettings, FopdtModel,
-    IntegratingModel, StepModel, UltimatePoint,
+    IntegratingModel, StepModel, UltimatePoint, INTEGRATING_TAIL_RATIO, MAX_STEP_STRETCH,
+    RAMP_SLOPE_TOLERANCE, SETTLED_TAIL_RATIO,
 };
 
 use super::optimizer::{BestPerChannel, Optimizer, TunerRng};

@@ -195,17 +195,18 @@ fn tail_slope_ratio(ys: &[f64]) -> f64 {
     }
 }
 
-/// Above this [`tail_slope_ratio`] a step response may be a ramp.
-const INTEGRATING_TAIL_RATIO: f64 = 0.6;
+/// Above this tail-slope ratio (the last fifth's slope over the mean slope since the
+/// step) a step response may be a ramp.
+pub const INTEGRATING_TAIL_RATIO: f64 = 0.6;
 
-/// At or below this [`tail_slope_ratio`] a step response has settled (x = T/τ ≥ 3.3: the
+/// At or below this tail-slope ratio a step response has settled (x = T/τ ≥ 3.3: the
 /// last fifth's mean is within about 4 % of the final value).
-const SETTLED_TAIL_RATIO: f64 = 0.1;
+pub const SETTLED_TAIL_RATIO: f64 = 0.1;
 
 /// A ramp's last fifth and the fifth before it agree in slope within this fraction. A
 /// first-order lag's fifths differ by `1 − e^{−T/(5τ)}`: 9.5 % for τ = 10 s over a 5 s
 /// step, so the tolerance is kept well under 10 %.
-const RAMP_SLOPE_TOLERANCE: f64 = 0.05;
+pub const RAMP_SLOPE_TOLERANCE: f64 = 0.05;
 
 /// What a step response looks like.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -241,7 +242,7 @@ fn shape(ys: &[f64]) -> Shape {
 
 /// How many times its configured length [`step_model`] may stretch a step that has
 /// neither settled nor become a ramp (doubling each time).
-const MAX_STEP_STRETCH: usize = 16;
+pub const MAX_STEP_STRETCH: usize = 16;
 
 /// Where the response first leaves a noise band around its start (1 % of its largest
 /// magnitude), s: a lower bound on the dead time.
