@@ -89,10 +89,10 @@ fn compiles_in_a_no_std_crate(scalar: ScalarKind, plant_params: Vec<u32>) {
         ),
     )
     .unwrap();
-    let target_dir = root
-        .join("target")
-        .join(format!("emit-check-{}", scalar.name()));
-    // (The same target dir for the file with PLANT_PARAMS: pid-nostd is built once.)
+    // One target dir for every emitted file of these tests: pid-nostd and `fixed` are
+    // built for the Cortex-M4F once (cargo's lock serialises the builds; only the small
+    // checking crate differs).
+    let target_dir = root.join("target").join("emit-check");
     let out = Command::new(env!("CARGO"))
         .args(["build", "--quiet", "--target", "thumbv7em-none-eabihf"])
         .current_dir(krate)
