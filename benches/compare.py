@@ -21,8 +21,19 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TUNER = os.path.join(ROOT, "target", "release", "tuner-host")
 BENCHES = os.path.join(ROOT, "benches")
+
+
+def target_dir():
+    """Where cargo puts this workspace's builds (CARGO_TARGET_DIR, a config file, or
+    target/): cargo says, so no path is assumed."""
+    import json
+    meta = subprocess.run(["cargo", "metadata", "--format-version", "1", "--no-deps"],
+                          cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    return json.loads(meta)["target_directory"]
+
+
+TUNER = os.path.join(target_dir(), "release", "tuner-host")
 
 
 CPU = False

@@ -52,15 +52,16 @@
 #define PID_ERROR_OVERFLOW 1280
 
 // A coefficient computed from the named field is positive but rounds to zero in the number
-// type, so its feature would do nothing (fixed point only; `float` never reports it).
+// type, so its feature would do nothing (in `float` only for a coefficient below the
+// smallest `float`, about 1.4e-45).
 #define PID_ERROR_VANISHES 2560
 
-// A coefficient computed from the named field is more than 1 % off its exact value in the
+// A coefficient computed from the named field is more than 5 % off its exact value in the
 // number type (fixed point only; `float` never reports it).
 #define PID_ERROR_IMPRECISE 2816
 
 // The configuration was refused for a reason this version of the C API has no code for
-// (the Rust `ConfigError` is non-exhaustive); its field bits are `PID_FIELD_UNKNOWN`.
+// (the Rust `ConfigError` is non-exhaustive); the field bits still name the field.
 #define PID_ERROR_OTHER 3072
 
 // The named field holds no value of its enumeration (`anti_windup`, `derivative_on`), or

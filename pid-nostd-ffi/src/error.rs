@@ -31,13 +31,14 @@ pub const PID_ERROR_INVERTED_LIMITS: i32 = 0x0400;
 /// A coefficient computed from the named field does not fit the number type.
 pub const PID_ERROR_OVERFLOW: i32 = 0x0500;
 /// A coefficient computed from the named field is positive but rounds to zero in the number
-/// type, so its feature would do nothing (fixed point only; `float` never reports it).
+/// type, so its feature would do nothing (in `float` only for a coefficient below the
+/// smallest `float`, about 1.4e-45).
 pub const PID_ERROR_VANISHES: i32 = 0x0A00;
-/// A coefficient computed from the named field is more than 1 % off its exact value in the
+/// A coefficient computed from the named field is more than 5 % off its exact value in the
 /// number type (fixed point only; `float` never reports it).
 pub const PID_ERROR_IMPRECISE: i32 = 0x0B00;
 /// The configuration was refused for a reason this version of the C API has no code for
-/// (the Rust `ConfigError` is non-exhaustive); its field bits are `PID_FIELD_UNKNOWN`.
+/// (the Rust `ConfigError` is non-exhaustive); the field bits still name the field.
 pub const PID_ERROR_OTHER: i32 = 0x0C00;
 /// The named field holds no value of its enumeration (`anti_windup`, `derivative_on`), or
 /// no preset has the given name (`PID_FIELD_PRESET`).
@@ -148,7 +149,7 @@ pub(crate) fn config_error(error: ConfigError) -> i32 {
         ConfigError::Vanishes(n) => (PID_ERROR_VANISHES, n),
         ConfigError::Imprecise(n) => (PID_ERROR_IMPRECISE, n),
         // `ConfigError` is non-exhaustive: a reason added later still names its field.
-        _ => (PID_ERROR_OTHER, ""),
+        other => (PID_ERROR_OTHER, other.field()),
     };
     kind | field_of(name)
 }
@@ -196,7 +197,7 @@ fn message_parts(code: i32) -> [&'static str; 4] {
         PID_ERROR_MISALIGNED => ("", " is not aligned for its type"),
         PID_ERROR_NOT_INITIALIZED => ("", " was not initialised"),
         PID_ERROR_VANISHES => ("", " rounds to zero in the number type"),
-        PID_ERROR_IMPRECISE => ("", " is more than 1 % off in the number type"),
+        PID_ERROR_IMPRECISE => ("", " is more than 5 % off in the number type"),
         PID_ERROR_OTHER => ("", " was refused"),
         _ => ("unknown error code for ", ""),
     };

@@ -4,10 +4,12 @@
 //! alignment are fixed constants of the header, so a `static` or a stack variable is all
 //! the storage a controller needs. Inside, the words hold a [`Slot`]: a magic number that
 //! says "initialised, and of this type", then the value. Reading the magic first is what
-//! makes a call on storage that was never initialised (a zeroed `static`, or a
-//! `PidPlant` passed where a `PidF32` is expected) a refused call instead of undefined
-//! behaviour: the words are plain integers, any bit pattern is a valid `u32`, and only
-//! after the magic matches are they read as the value, which `init` wrote there.
+//! makes a call on storage that was zeroed but never initialised (a `static`, or
+//! `memset` stack memory), or holds another type (a `PidPlant` passed where a `PidF32` is
+//! expected), a refused call instead of undefined behaviour: the words are plain integers,
+//! any bit pattern is a valid `u32`, and only after the magic matches are they read as
+//! the value, which `init` wrote there. (Memory never written at all, a stack variable
+//! left uninitialised, cannot be told from anything: C zeroes or initialises it first.)
 //!
 //! All of the crate's pointer handling is here; the ABI modules only call these
 //! functions.
@@ -51,11 +53,18 @@ pub(crate) unsafe trait Storage: Sized {
     const MAGIC: u32;
 }
 
+/// The version of the layouts kept in storage: bump it whenever `Pid<f32>` or `AnyPlant`
+/// (pid-nostd, plant-model) change the order or meaning of their fields at the same size —
+/// the size is mixed into the magic anyway (see [`magic`]).
+pub(crate) const LAYOUT_VERSION: u32 = 1;
+
 /// The magic word of a storage type: its four-letter tag mixed with the size of the value
-/// it holds, so storage initialised by a build with another layout of the value (memory
-/// kept across a firmware update, say) reads as not initialised rather than as a value.
+/// it holds and [`LAYOUT_VERSION`], so storage initialised by a build with another layout
+/// of the value (memory kept across a firmware update, say) reads as not initialised
+/// rather than as a value. A size change is caught by itself; a reorder at the same size
+/// only through the version.
 pub(crate) const fn magic(tag: [u8; 4], value_size: usize) -> u32 {
-    u32::from_be_bytes(tag) ^ ((value_size as u32) << 8).rotate_left(13)
+    u32::from_be_bytes(tag) ^ ((value_size as u32) << 8).rotate_left(13) ^ (LAYOUT_VERSION << 28)
 }
 
 /// Whether `Slot<T>` fits in `S`: for the `const` assertions of the [`Storage`] impls.

@@ -76,8 +76,9 @@ pub(crate) fn positive<T: Scalar>(value: T, name: &'static str) -> Result<T, Con
 }
 
 /// `coefficient`, the scalar type's value of `exact` (computed in `f32`), if it is not 0
-/// and within [`MAX_COEFFICIENT_ERROR`] of it. On floating point both are the same
-/// number (to `f32`'s precision), so only fixed point is ever refused.
+/// and, on fixed point, within [`MAX_COEFFICIENT_ERROR`] of it. Floating point is never
+/// refused as imprecise (its relative rounding error is 2⁻²⁴ at most; a value that flushes
+/// to 0 does vanish, and is refused).
 pub(crate) fn accurate<T: Scalar>(
     coefficient: T,
     exact: f32,
@@ -86,8 +87,10 @@ pub(crate) fn accurate<T: Scalar>(
     if coefficient == T::ZERO {
         return Err(ConfigError::Vanishes(name));
     }
-    if !exact.is_normal() {
-        // Outside f32's normal range (an f64 configuration): f32 cannot judge it.
+    // Floating point has a NaN, fixed point turns it into 0: a constant per type, which
+    // the optimizer folds (no method of the sealed `Scalar` needed for it).
+    let floating = !T::from_f32(f32::NAN).is_finite();
+    if floating || !exact.is_normal() {
         return Ok(coefficient);
     }
     let error = (coefficient.to_f32() - exact) / exact;
@@ -175,14 +178,12 @@ impl<T: Scalar> Coefficients<T> {
             Some(rate) => {
                 let rate = positive(rate, "output_rate_limit")?;
                 // A step under one LSB: the output could never move; a few LSB: it would
-                // slew at a rate up to one LSB per sample slower than asked.
+                // slew up to one LSB per sample slower than asked.
                 let exact = rate.to_f32() * h.to_f32();
-                // Rounded to nearest (and saturated), from the exact product.
-                let max_step = accurate(
-                    T::from_accumulator(rate.mul_accumulate(h)),
-                    exact,
-                    "output_rate_limit * sample_time_s",
-                )?;
+                // Truncated (fixed point rounds the product down): the slew limit may
+                // be a hardware bound, so the step is never larger than asked.
+                let max_step =
+                    accurate(rate.mul_sat(h), exact, "output_rate_limit * sample_time_s")?;
                 (max_step, true)
             }
             None => (T::ZERO, false),

@@ -223,13 +223,33 @@ pub enum ConfigError {
     Imprecise(&'static str),
 }
 
-/// Largest relative quantisation error [`Pid::new`](crate::Pid::new) accepts in the
-/// coefficients that set a time scale of their own (`h / Tt` of back-calculation and
-/// `rate · h` of the slew limit, both rounded to nearest): 1 %. A coefficient of at least
-/// 50 LSB is always within it: in `I16F16` at 50 Hz, `Tt` up to 26 s and a rate limit from
-/// 0.04 units/s; beyond, it depends on where the value falls between two LSB. The sample
-/// time itself has [`MAX_SAMPLE_TIME_ERROR`](crate::MAX_SAMPLE_TIME_ERROR).
-pub const MAX_COEFFICIENT_ERROR: f32 = 0.01;
+/// Largest relative quantisation error [`Pid::new`](crate::Pid::new) accepts, on fixed
+/// point, in the coefficients that set a time scale of their own: `h / Tt` of
+/// back-calculation (rounded to nearest) and `rate · h` of the slew limit (truncated, so
+/// the output never slews faster than asked): 5 %, so that tracking and slewing run within
+/// 5 % of the asked speed. A coefficient of at least 10 LSB (`h / Tt`) or 20 LSB
+/// (`rate · h`) is always within it: in `I16F16` at 50 Hz, `Tt` up to 131 s and rate
+/// limits from 0.015 units/s; beyond, it depends on where the value falls between two
+/// LSB. The sample time itself has the tighter
+/// [`MAX_SAMPLE_TIME_ERROR`](crate::MAX_SAMPLE_TIME_ERROR), as every coefficient inherits
+/// its error.
+pub const MAX_COEFFICIENT_ERROR: f32 = 0.05;
+
+impl ConfigError {
+    /// The field (or, for [`InvertedLimits`](ConfigError::InvertedLimits), the pair of
+    /// limits) the error names: for callers that map errors to their own codes.
+    pub fn field(&self) -> &'static str {
+        match *self {
+            Self::NonFinite(name)
+            | Self::NotPositive(name)
+            | Self::Negative(name)
+            | Self::InvertedLimits(name)
+            | Self::Overflow(name)
+            | Self::Vanishes(name)
+            | Self::Imprecise(name) => name,
+        }
+    }
+}
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -241,7 +261,7 @@ impl fmt::Display for ConfigError {
             Self::InvertedLimits(what) => ("inverted limits: ", what, ""),
             Self::Overflow(name) => ("", name, " does not fit the scalar type"),
             Self::Vanishes(name) => ("", name, " rounds to zero in the scalar type"),
-            Self::Imprecise(name) => ("", name, " is more than 1 % off in the scalar type"),
+            Self::Imprecise(name) => ("", name, " is more than 5 % off in the scalar type"),
         };
         f.write_str(before)?;
         f.write_str(name)?;

@@ -53,6 +53,9 @@ pub trait Scalar: Copy + PartialOrd + Debug + sealed::Sealed {
     /// [`from_f32`](Scalar::from_f32)'s value, rounded to nearest and, on fixed point,
     /// saturated at the type's range: a sensor reading beyond the range is still a
     /// reading, at the type's limit, so the loop keeps acting on it rather than holding.
+    /// A finite *garbage* frame (a corrupted 1e9) is acted on as a full-scale reading too:
+    /// firmware that can receive such frames checks their plausibility (range, rate of
+    /// change) first and passes `None` for a rejected one.
     fn checked_from_f32(value: f32) -> Option<Self>;
     /// Converts to `f32` (rounding to nearest; fixed point always fits).
     fn to_f32(self) -> f32;

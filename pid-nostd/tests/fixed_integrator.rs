@@ -106,8 +106,9 @@ fn a_tiny_integral_gain_still_integrates() {
 
 /// Issue 16, bug 2: a tracking gain h/Tt or a slew step rate·h that quantises to zero used
 /// to be accepted and do nothing; now `new` names it. And (review of the fix) one only a
-/// few LSB wide was truncated up to 31 % short; now it is rounded to nearest, and refused
-/// by name when still more than 1 % off.
+/// few LSB wide was truncated up to 31 % short; now h/Tt is rounded to nearest, rate·h
+/// stays truncated (never a faster slew than asked), and either is refused by name when
+/// more than 5 % off.
 #[test]
 fn coefficients_that_would_vanish_or_be_far_off_are_refused() {
     let base = PidConfig::new(Gains::new(1.0, 1.0, 0.0), H, -1.0, 1.0);
@@ -128,10 +129,10 @@ fn coefficients_that_would_vanish_or_be_far_off_are_refused() {
     assert_eq!(fixed(tracking(5000.0)), Some(ConfigError::Vanishes(tt)));
     assert_eq!(fixed(tracking(2000.0)), Some(ConfigError::Imprecise(tt)));
     assert_eq!(fixed(tracking(200.0)), Some(ConfigError::Imprecise(tt)));
-    // 43.7 LSB: truncated to 43 it was 1.6 % short; rounded to 44 it is 0.7 % off.
-    assert_eq!(fixed(tracking(30.0)), None);
-    // Up to 26 s it is at least 50 LSB: always within 1 %.
-    for tt_s in [0.01_f32, 0.1, 1.0, 5.0, 13.0, 20.0, 26.0] {
+    // Up to 131 s it is at least 10 LSB: always within 5 %.
+    for tt_s in [
+        0.01_f32, 0.1, 1.0, 5.0, 13.0, 26.0, 30.0, 35.0, 60.0, 100.0, 131.0,
+    ] {
         assert_eq!(fixed(tracking(tt_s)), None, "Tt = {tt_s} s");
     }
     // f32 represents every one of them: accepted there.
@@ -139,15 +140,86 @@ fn coefficients_that_would_vanish_or_be_far_off_are_refused() {
         assert!(Pid::new(tracking(tt_s)).is_ok());
     }
 
-    // rate·h = 0.26 LSB (0.0002/s) rounds to 0; 0.66 LSB (0.0005/s) to 1, 52 % off.
-    assert_eq!(fixed(slew(0.0002)), Some(ConfigError::Vanishes(rate)));
-    assert_eq!(fixed(slew(0.0005)), Some(ConfigError::Imprecise(rate)));
+    // rate·h = 0.66 LSB (0.0005/s) truncates to 0; 1.32 LSB (0.001/s) to 1, 24 % off.
+    assert_eq!(fixed(slew(0.0005)), Some(ConfigError::Vanishes(rate)));
+    assert_eq!(fixed(slew(0.001)), Some(ConfigError::Imprecise(rate)));
     assert!(Pid::new(slew(0.0005)).is_ok());
-    // 13.1 LSB, rounded to 13: 0.8 % off, accepted, and the output does move.
+    // 13.1 LSB, truncated to 13: 0.8 % slow, accepted, and the output does move.
     let mut pid = Pid::new(slew(0.01).map(I16F16::from_f32)).unwrap();
     assert!(pid.update(I16F16::ONE, I16F16::ZERO) > I16F16::ZERO);
-    for rate_per_s in [0.04_f32, 0.1, 1.0, 100.0] {
+    // From 0.015/s it is at least 20 LSB: always within 5 %.
+    for rate_per_s in [0.015_f32, 0.04, 0.1, 1.0, 100.0] {
         assert_eq!(fixed(slew(rate_per_s)), None, "rate {rate_per_s}/s");
+    }
+}
+
+/// The slew step is never larger than the asked rate allows (truncated, not rounded up):
+/// the first steps of a limited output move by at most `rate · h`.
+#[test]
+fn the_slew_step_never_exceeds_the_asked_rate() {
+    for rate_per_s in [0.02_f32, 0.05, 0.3, 1.7] {
+        let config = PidConfig {
+            output_rate_limit: Some(rate_per_s),
+            ..PidConfig::new(Gains::new(100.0, 0.0, 0.0), H, -1.0, 1.0)
+        };
+        let mut pid = Pid::new(config.map(I16F16::from_f32)).unwrap();
+        let first = pid.update(I16F16::ONE, I16F16::ZERO).to_f32();
+        let h = I16F16::from_f32(H).to_f32();
+        let asked = I16F16::from_f32(rate_per_s).to_f32() * h;
+        assert!(
+            first > 0.0 && first <= asked,
+            "{first} > {asked} at {rate_per_s}/s"
+        );
+        assert!(first >= 0.95 * asked, "{first} too slow at {rate_per_s}/s");
+    }
+}
+
+/// `checked_div_nearest` against exact rational rounding (ties away from zero), on random
+/// operands of every sign and on the type's edges.
+#[test]
+fn division_rounds_to_the_nearest_lsb_for_any_operands() {
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let edges = [
+        i32::MIN,
+        i32::MIN + 1,
+        -3,
+        -2,
+        -1,
+        0,
+        1,
+        2,
+        3,
+        i32::MAX - 1,
+        i32::MAX,
+    ];
+    let mut pairs: Vec<(i32, i32)> = edges
+        .iter()
+        .flat_map(|&a| edges.iter().map(move |&b| (a, b)))
+        .collect();
+    // Random bits, and random small magnitudes (quotients near the rounding points).
+    for _ in 0..20_000 {
+        let (a, b) = (next() as i32, next() as i32);
+        pairs.push((a, b));
+        pairs.push((a >> (next() % 31), b >> (next() % 31)));
+    }
+    for (a, b) in pairs {
+        let got = I16F16::from_bits(a).checked_div_nearest(I16F16::from_bits(b));
+        let want = if b == 0 {
+            None
+        } else {
+            // round(a · 2^16 / b), ties away from zero, in exact integers.
+            let (n, d) = (i128::from(a) << 16, i128::from(b));
+            let q = (2 * n.abs() + d.abs()) / (2 * d.abs());
+            let q = if (n < 0) != (d < 0) { -q } else { q };
+            i32::try_from(q).ok().map(I16F16::from_bits)
+        };
+        assert_eq!(got, want, "{a} / {b} (bits)");
     }
 }
 

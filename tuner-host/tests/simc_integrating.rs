@@ -110,3 +110,36 @@ fn a_slow_lag_is_not_mistaken_for_a_ramp() {
         );
     }
 }
+
+/// Review of the slow-lag fix: a lag about 4× slower than the longest stretched step
+/// (τ ≈ 20 s) was neither settled nor a ramp at every length and the step test failed;
+/// slower still (τ = 40 s) it reads as a ramp. Both now give SIMC gains: the first-order
+/// fit at τ = 20 s, and positive, finite gains either way.
+#[test]
+fn lags_slower_than_the_longest_step_still_get_gains() {
+    for tau in [20.0_f32, 40.0] {
+        let p = plant_model::FopdtParams {
+            gain: 1.0,
+            time_constant_s: tau,
+            dead_time_s: 0.1,
+        };
+        let plant = AnyPlant::Fopdt(plant_model::Fopdt::new(p, p).unwrap());
+        let (model, experiments) =
+            classical::step_model(&plant, Channel::Linear, &ExperimentSettings::default())
+                .unwrap_or_else(|e| panic!("tau {tau} s: {e}"));
+        if tau == 20.0 {
+            assert!(
+                matches!(model, StepModel::SelfRegulating(_)),
+                "{model:?} after {experiments} experiments"
+            );
+        }
+        let gains = classical::Classical::new(Rule::Simc, &plant, &ExperimentSettings::default())
+            .unwrap()
+            .genome()
+            .triple(Channel::Linear);
+        assert!(
+            gains[0] > 0.0 && gains[1] > 0.0 && gains.iter().all(|g| g.is_finite()),
+            "tau {tau} s: {gains:?}"
+        );
+    }
+}

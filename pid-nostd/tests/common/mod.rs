@@ -50,6 +50,21 @@ impl Spec {
 
     pub fn config<T: Scalar>(&self) -> PidConfig<T> {
         let f = T::from_f32;
+        // On fixed point, h/Tt and rate·h of at least 50 LSB of I16F16, which `new` always
+        // accepts (within `MAX_COEFFICIENT_ERROR`; the boundary itself is tested in
+        // fixed_integrator.rs); floating point takes the drawn values as they are.
+        let fixed = T::from_f32(f32::NAN).is_finite();
+        let h = self.sample_time_s;
+        let tracking_time_s = if fixed {
+            self.tracking_time_s.min(1000.0 * h)
+        } else {
+            self.tracking_time_s
+        };
+        let rate = if fixed {
+            self.rate.map(|r| r.max(1e-3 / h))
+        } else {
+            self.rate
+        };
         PidConfig {
             integral_min: f(self.integral.0),
             integral_max: f(self.integral.1),
@@ -57,7 +72,7 @@ impl Spec {
                 0 => AntiWindup::None,
                 1 => AntiWindup::Conditional,
                 _ => AntiWindup::BackCalculation {
-                    tracking_time_s: f(self.tracking_time_s),
+                    tracking_time_s: f(tracking_time_s),
                 },
             },
             derivative_on: if self.derivative_on_error {
@@ -68,7 +83,7 @@ impl Spec {
             derivative_filter_s: f(self.filter_s),
             setpoint_weight: f(self.setpoint_weight),
             feed_forward: f(self.feed_forward),
-            output_rate_limit: self.rate.map(f),
+            output_rate_limit: rate.map(f),
             ..PidConfig::new(
                 self.gains(),
                 f(self.sample_time_s),
@@ -91,7 +106,7 @@ pub fn gains_f32() -> impl Strategy<Value = (f32, f32, f32)> {
     (0.0f32..50.0, 0.0f32..200.0, 0.0f32..5.0)
 }
 
-/// Any valid configuration (within `I16F16`'s range and precision).
+/// Any valid configuration (within `I16F16`'s range; see [`Spec::config`] for its precision).
 pub fn spec() -> impl Strategy<Value = Spec> {
     (
         gains_f32(),
@@ -113,14 +128,12 @@ pub fn spec() -> impl Strategy<Value = Spec> {
                     output,
                     integral,
                     windup,
-                    // At least 50 LSB of I16F16 for h/Tt and rate·h, which `new` then
-                    // always accepts (within `MAX_COEFFICIENT_ERROR`).
-                    tracking_time_s: tt.min(1000.0 * h),
+                    tracking_time_s: tt,
                     derivative_on_error: on_error,
                     filter_s: tf,
                     setpoint_weight: b,
                     feed_forward: ff,
-                    rate: rate.map(|r| r.max(1e-3 / h)),
+                    rate,
                 }
             },
         )
@@ -143,9 +156,6 @@ pub fn bumpless_spec() -> impl Strategy<Value = Spec> {
             kd,
             sample_time_s: h,
             integral: (-10_000.0, 10_000.0),
-            // As in `spec`, for the new h.
-            tracking_time_s: spec.tracking_time_s.min(1000.0 * h),
-            rate: spec.rate.map(|r| r.max(1e-3 / h)),
             ..spec
         })
 }

@@ -60,7 +60,8 @@ pub struct LoopSettings {
 
 /// The robot as the tuner sees it: commands out, odometry in.
 pub struct Robot {
-    // Declared first so that it is dropped last: the endpoints belong to it.
+    // Fields drop in declaration order: the endpoints first, the participant they belong
+    // to last (declared last).
     commands: CommandPublisher,
     odometry: Subscription<Odometry>,
     waiter: Waiter,
@@ -232,16 +233,14 @@ impl Robot {
     pub fn wait_for_rest(&mut self, stop: &AtomicBool) -> Result<(Odometry, Instant), End> {
         let mut first = None;
         let mut resting = 0usize;
-        let began = Instant::now();
+        // The rest timeout counts from when the robot hears us (discovery has its own).
+        let mut heard_at = self.heard.then(Instant::now);
+        let mut last_y = None;
         loop {
-            if self.heard && began.elapsed() > REST_TIMEOUT {
-                return Err(End::Failed(format!(
-                    "the robot did not come to rest (both speeds under {} for one period) \
-                     within {} s of zero commands on {}",
-                    safety::REST_SPEED,
-                    REST_TIMEOUT.as_secs(),
-                    self.topics.cmd
-                )));
+            if let (Some(at), Some(y)) = (heard_at, last_y) {
+                if at.elapsed() > REST_TIMEOUT {
+                    return Err(End::Failed(self.not_at_rest(y, resting)));
+                }
             }
             // Until the robot hears us, a lockstep robot only repeats its odometry: give
             // discovery its time before calling the odometry lost.
@@ -264,9 +263,13 @@ impl Robot {
                         if !self.heard && since_first > DISCOVERY_TIMEOUT {
                             return Err(End::NotHeard);
                         }
+                        if self.heard {
+                            heard_at = Some(at);
+                        }
                     }
                     self.count_fresh(skipped, previous_at.map(|p| at.duration_since(p)));
                     let y = measurement(&odom);
+                    last_y = Some(y);
                     resting = if safety::at_rest(y) { resting + 1 } else { 0 };
                     // Lockstep time is cheap: wait for exact rest (a reset plant), so that
                     // every episode starts from the same state, bounded for a simulator
@@ -283,6 +286,35 @@ impl Robot {
                 Ok(Wait::Interrupted) => return Err(End::Interrupted),
                 Err(e) => return Err(End::Failed(e)),
             }
+        }
+    }
+
+    /// Why [`Robot::wait_for_rest`] gave up after [`REST_TIMEOUT`], from the last odometry
+    /// `y` and the periods it has been at rest.
+    fn not_at_rest(&self, y: Twist<f32>, resting: usize) -> String {
+        let secs = REST_TIMEOUT.as_secs();
+        if resting == 0 {
+            format!(
+                "the robot did not come to rest (both speeds under {} m/s or rad/s) within {secs} s \
+                 of zero commands on {}: last odometry on {} linear {} m/s, angular {} rad/s",
+                safety::REST_SPEED,
+                self.topics.cmd,
+                self.topics.odom,
+                y.linear,
+                y.angular
+            )
+        } else if !self.live() {
+            format!(
+                "the odometry on {} did not arrive one message per period (10 to 30 ms apart, \
+                 {FRESH_MESSAGES} in a row) within {secs} s: is it published at 50 Hz?",
+                self.topics.odom
+            )
+        } else {
+            format!(
+                "in lockstep the robot did not stand exactly still within {secs} s of zero \
+                 commands on {} (last odometry linear {} m/s, angular {} rad/s)",
+                self.topics.cmd, y.linear, y.angular
+            )
         }
     }
 

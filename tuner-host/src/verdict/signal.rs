@@ -12,13 +12,13 @@ pub struct Oscillation {
 /// Finds a sustained oscillation (limit cycle) in `measured`, the last second of a step.
 ///
 /// How: the deviation `d = y − mean(y)` over the window must swing through a band of
-/// ±`band / 2` around the mean at least [`MIN_SWINGS`] times (two full periods;
+/// ±`band / 2` around the mean at least [`MIN_SWINGS`] times (a period and a half;
 /// measurement quantization and noise stay inside the band), its half peak-to-peak must
 /// exceed `band`, and it must not be dying out: over the complete half-periods between
 /// swings, the peak |d| shrinks by a factor of at most [`MIN_PEAK_RATIO`] per
 /// half-period (geometric mean from the first to the last). A lightly damped response
 /// still ringing (ζ = 0.1: 0.73 per half-period) decays; one that limit-cycles does not.
-/// With a one-second window, oscillations slower than 2 Hz are not judged.
+/// With a one-second window, oscillations slower than about 1.5 Hz are not judged.
 pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
     if measured.len() < 4 || band.is_nan() || band <= 0.0 {
         return None;
@@ -67,8 +67,9 @@ pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
         .then_some(Oscillation { amplitude, swings })
 }
 
-/// Swings through the mean that make an oscillation: two full periods in the window.
-pub const MIN_SWINGS: usize = 4;
+/// Swings through the mean that make an oscillation: a period and a half in the window,
+/// so that at least two complete half-periods compare their peaks.
+pub const MIN_SWINGS: usize = 3;
 
 /// The least ratio of successive half-period peaks (geometric mean over the window) of a
 /// sustained oscillation: a linear response decaying with damping ratio ζ has

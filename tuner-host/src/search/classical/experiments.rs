@@ -199,8 +199,12 @@ fn tail_slope_ratio(ys: &[f64]) -> f64 {
 /// step) a step response may be a ramp.
 pub const INTEGRATING_TAIL_RATIO: f64 = 0.6;
 
-/// At or below this tail-slope ratio a step response has settled (x = T/τ ≥ 3.3: the
-/// last fifth's mean is within about 4 % of the final value).
+/// At or below this tail-slope ratio a step response has settled (for a first-order lag,
+/// x = T/τ ≥ 4.2 with the line fitted through the last fifth: its mean is then within
+/// about 2 % of the final value). A lag too slow to settle within the longest step
+/// (τ ≳ 20 s at the default 5 s step, stretched 16×) reads as a ramp once its fifths'
+/// slopes agree within [`RAMP_SLOPE_TOLERANCE`]: SIMC's integrating rule is then its
+/// lag-dominant limit, which is what the rule recommends for τ ≫ θ anyway.
 pub const SETTLED_TAIL_RATIO: f64 = 0.1;
 
 /// A ramp's last fifth and the fifth before it agree in slope within this fraction. A
@@ -379,6 +383,20 @@ pub fn step_model(
             Shape::Undecided if samples < longest => {
                 samples = samples.saturating_mul(2).min(longest);
                 continue;
+            }
+            // The longest step, still neither: a lag so slow that its tail is only nearly
+            // flat (τ about 4× the longest step). Not a ramp (its slope falls), so the
+            // first-order fit, which then reads most of the rise.
+            Shape::Undecided if tail_slope_ratio(&ys) <= INTEGRATING_TAIL_RATIO => {
+                return fopdt_fit(&ys, u)
+                    .map(|model| (StepModel::SelfRegulating(model), experiments))
+                    .ok_or_else(|| {
+                        format!(
+                            "simc: the step response of the {} channel of {} cannot be fitted by a first-order model",
+                            channel.name(),
+                            plant.name()
+                        )
+                    });
             }
             Shape::Undecided => {
                 return Err(format!(
