@@ -16,8 +16,10 @@ pub struct Oscillation {
 /// measurement quantization and noise stay inside the band), its half peak-to-peak must
 /// exceed `band`, and it must not be dying out: over the complete half-periods between
 /// swings, the peak |d| shrinks by a factor of at most [`MIN_PEAK_RATIO`] per
-/// half-period (geometric mean from the first to the last). A lightly damped response
-/// still ringing (ζ = 0.1: 0.73 per half-period) decays; one that limit-cycles does not.
+/// half-period (geometric mean from the first to the last), and it must be periodic
+/// ([`MIN_PERIODICITY`]: the deviation correlates with itself a few samples later). A
+/// lightly damped response still ringing (ζ = 0.1: 0.73 per half-period) decays; sensor
+/// noise crosses the band at random; a limit cycle does neither.
 /// With a one-second window, oscillations slower than about 1.5 Hz are not judged.
 pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
     if measured.len() < 4 || band.is_nan() || band <= 0.0 {
@@ -63,9 +65,34 @@ pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
         }
         _ => false,
     };
-    (swings >= MIN_SWINGS && amplitude > band && sustained)
+    let regular = periodicity(measured, mean) >= MIN_PERIODICITY;
+    (swings >= MIN_SWINGS && amplitude > band && sustained && regular)
         .then_some(Oscillation { amplitude, swings })
 }
+
+/// The largest |autocorrelation| of `d = y − mean` at lags of 1 to 8 samples: near 1 for
+/// a periodic signal at any frequency the 50 Hz samples can show (the lag closest to a
+/// half or a whole period: at 12.5 Hz lag 2, at 25 Hz lag 1), and for the quasi-periodic
+/// cycles of a saturating fixed-point loop (0.69 on the `I16F16` Husky at lag 7); near 0
+/// for white noise (over 50 samples its largest stayed under 0.5 in 2000 trials).
+fn periodicity(measured: &[f32], mean: f32) -> f32 {
+    let d: Vec<f32> = measured.iter().map(|y| y - mean).collect();
+    let energy: f32 = d.iter().map(|x| x * x).sum();
+    if energy <= 0.0 {
+        return 0.0;
+    }
+    (1..=8)
+        .map(|lag| {
+            let sum: f32 = d.iter().zip(d.iter().skip(lag)).map(|(a, b)| a * b).sum();
+            (sum / energy).abs()
+        })
+        .fold(0.0, f32::max)
+}
+
+/// The least [`periodicity`] of a sustained oscillation: sensor noise as large as the
+/// band crosses it often and keeps its size, but is not periodic (sinusoids from 1.5 to
+/// 25 Hz under that noise score 0.75 and more, white noise under 0.5).
+pub const MIN_PERIODICITY: f32 = 0.55;
 
 /// Swings through the mean that make an oscillation: a period and a half in the window,
 /// so that at least two complete half-periods compare their peaks.
@@ -132,6 +159,38 @@ mod tests {
         }
         // The same 3 Hz ring undamped is one.
         let cycle = window(|t| 0.3 + 0.1 * (std::f32::consts::TAU * 3.0 * t).sin());
+        assert!(oscillation(&cycle, 0.01).is_some());
+    }
+
+    /// Sensor noise several times the band (the unseen Husky variants' 0.01 rad/s) crosses
+    /// it often and keeps its size, but at random: not a limit cycle.
+    #[test]
+    fn sensor_noise_is_not_a_limit_cycle() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+        };
+        for seed in 0..20 {
+            for _ in 0..seed {
+                uniform();
+            }
+            // Sum of three uniforms: near Gaussian, std 0.01.
+            let noise: Vec<f32> = (0..50)
+                .map(|_| 0.3 + 0.02 * (uniform() + uniform() + uniform()))
+                .collect();
+            assert_eq!(oscillation(&noise, 0.01), None, "seed {seed}");
+        }
+        // A 9 Hz limit cycle with that noise on top is still one.
+        let cycle: Vec<f32> = (0..50)
+            .map(|k| {
+                let t = k as f32 * 0.02;
+                0.3 + 0.1 * (std::f32::consts::TAU * 9.0 * t).sin()
+                    + 0.02 * (uniform() + uniform() + uniform())
+            })
+            .collect();
         assert!(oscillation(&cycle, 0.01).is_some());
     }
 
