@@ -9,6 +9,36 @@ use super::IdentifyError;
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// The most a chunk may claim to hold uncompressed: 256 times its compressed size plus
+/// 1 MiB (zstd and lz4 on bag messages compress about 3-10×), and never over 1 GiB.
+fn chunk_size_limit(compressed: usize) -> u64 {
+    (compressed as u64)
+        .saturating_mul(256)
+        .saturating_add(1 << 20)
+        .min(1 << 30)
+}
+
+/// Refuses a chunk whose header claims an impossible uncompressed size, before the mcap
+/// crate reserves that size to decompress it (a corrupt header of 6.5·10¹⁸ bytes aborted
+/// the process, found by fuzzing): the records are scanned without decompressing.
+fn check_chunk_sizes(bytes: &[u8]) -> Result<(), String> {
+    let records =
+        mcap::read::LinearReader::new(bytes).map_err(|e| format!("not an MCAP file: {e}"))?;
+    for record in records {
+        let record = record.map_err(|e| format!("corrupt MCAP: {e}"))?;
+        if let mcap::records::Record::Chunk { header, data } = record {
+            if header.uncompressed_size > chunk_size_limit(data.len()) {
+                return Err(format!(
+                    "corrupt MCAP: a chunk of {} bytes claims {} bytes uncompressed",
+                    data.len(),
+                    header.uncompressed_size
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reads the two topics of the bag at `path`.
 ///
 /// # Errors
@@ -19,6 +49,7 @@ pub fn read(path: &Path, topics: &Topics) -> Result<RawLog, IdentifyError> {
     let in_file = |e: IdentifyError| e.in_file(path);
     let bytes = std::fs::read(path)
         .map_err(|e| in_file(IdentifyError::new(format!("cannot read: {e}"))))?;
+    check_chunk_sizes(&bytes).map_err(|e| in_file(IdentifyError::new(e)))?;
     let stream = mcap::MessageStream::new(&bytes)
         .map_err(|e| in_file(IdentifyError::new(format!("not an MCAP file: {e}"))))?;
     // Every topic seen, with its type, for the error that names them.
