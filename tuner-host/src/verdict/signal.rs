@@ -75,7 +75,7 @@ pub fn oscillation(measured: &[f32], band: f32) -> Option<Oscillation> {
 /// half or a whole period: at 12.5 Hz lag 2, at 25 Hz lag 1), and for the quasi-periodic
 /// cycles of a saturating fixed-point loop (0.69 on the `I16F16` Husky at lag 7); near 0
 /// for white noise (over 50 samples its largest stayed under 0.5 in 2000 trials).
-fn periodicity(measured: &[f32], mean: f32) -> f32 {
+pub fn periodicity(measured: &[f32], mean: f32) -> f32 {
     let d: Vec<f32> = measured.iter().map(|y| y - mean).collect();
     let energy: f32 = d.iter().map(|x| x * x).sum();
     if energy <= 0.0 {
