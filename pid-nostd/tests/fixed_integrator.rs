@@ -320,3 +320,46 @@ fn a_derivative_coefficient_that_would_vanish_is_refused() {
     let tiny = Gains::new(1.0, 0.0, 1e-4).map(I16F16::from_f32);
     assert_eq!(pid.set_gains(tiny).err(), vanishes);
 }
+
+/// Floating point is never refused as imprecise: even where the `f32` used to judge a
+/// coefficient is a subnormal 33 % off (an `f64` period of 2.1e-45 s), `f64` itself holds
+/// `h/Tt` exactly.
+#[test]
+fn floating_point_is_never_refused_as_imprecise() {
+    let config = PidConfig {
+        anti_windup: AntiWindup::BackCalculation {
+            tracking_time_s: 2.1e-44_f64,
+        },
+        output_rate_limit: Some(1e-30),
+        ..PidConfig::new(Gains::new(1.0_f64, 0.0, 0.0), 2.1e-45, -1.0, 1.0)
+    };
+    assert_eq!(Pid::new(config).err(), None);
+}
+
+/// `ConfigError::field` names what each variant names (the C API maps errors by it).
+#[test]
+fn every_config_error_gives_its_field() {
+    for (error, field) in [
+        (ConfigError::NonFinite("ki"), "ki"),
+        (ConfigError::NotPositive("sample_time_s"), "sample_time_s"),
+        (ConfigError::Negative("kd"), "kd"),
+        (
+            ConfigError::InvertedLimits("output_min > output_max"),
+            "output_min > output_max",
+        ),
+        (
+            ConfigError::Overflow("derivative_filter_s"),
+            "derivative_filter_s",
+        ),
+        (
+            ConfigError::Vanishes("sample_time_s / tracking_time_s"),
+            "sample_time_s / tracking_time_s",
+        ),
+        (
+            ConfigError::Imprecise("output_rate_limit * sample_time_s"),
+            "output_rate_limit * sample_time_s",
+        ),
+    ] {
+        assert_eq!(error.field(), field, "{error:?}");
+    }
+}
