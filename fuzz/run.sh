@@ -23,7 +23,9 @@ for t in "${targets[@]}"; do
   log="$scratch/$t.log"
   if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch/$t" "corpus/$t" -- \
     -max_total_time="$secs" -print_final_stats=1 >"$log" 2>&1; then
-    tail -n 60 "$log"
+    # The panic and libFuzzer's summary, not the failing input's multi-kilobyte dump.
+    sed -n '/Output of `std::fmt::Debug`/q;p' "$log" | grep -vE '^ +(at |[0-9]+: )' |
+      tail -n 30 | cut -c1-300
     echo "fuzz target $t failed: its input is in fuzz/artifacts/$t/" >&2
     exit 1
   fi
