@@ -22,8 +22,16 @@ fn a_bag_with_an_impossible_chunk_size_is_refused_in_one_line() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "exit status {:?}: {err}", o.status);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "exit status {:?}: {err}",
+        o.status
+    );
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("fuzz_huge_chunk.mcap"), "names the file: {err}");
+    assert!(
+        err.contains("fuzz_huge_chunk.mcap"),
+        "names the file: {err}"
+    );
     assert!(!dir.path().join("plant.toml").exists());
 }
