@@ -6,12 +6,10 @@ use std::path::Path;
 use std::process::Command;
 
 /// A bag whose chunk header claims an uncompressed size of ~6.5·10¹⁸ bytes (found by
-/// `fuzz/run.sh 20 log_file`). The mcap crate reserves that size before decompressing,
-/// so `identify` aborts with "memory allocation of … bytes failed" (SIGABRT) instead of
-/// refusing the file. Ignored until the reader bounds chunk sizes by the file's size
-/// (tuner-host/src/identify/mcap_log.rs, e.g. `LinearReaderOptions::with_record_length_limit`).
+/// `fuzz/run.sh 20 log_file`). The mcap crate reserved that size before decompressing,
+/// and `identify` aborted with "memory allocation of … bytes failed" (SIGABRT) instead
+/// of refusing the file; the reader now checks chunk sizes first.
 #[test]
-#[ignore = "open finding: a corrupt MCAP chunk size aborts identify (see the doc comment)"]
 fn a_bag_with_an_impossible_chunk_size_is_refused_in_one_line() {
     let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz_huge_chunk.mcap");
     let dir = tempfile::tempdir().unwrap();
