@@ -368,7 +368,18 @@ pub fn step_model(
     while ramps < MAX_RAMP_STEPS {
         experiments += 1;
         let ys = step_response(plant, channel, u, samples);
-        match shape(&ys) {
+        // The longest step, still neither: a lag so slow that its tail is only nearly flat
+        // (τ about 4× the longest step). Not a ramp (its slope falls): fitted as settled,
+        // the first-order fit then reading most of the rise.
+        let shape = match shape(&ys) {
+            Shape::Undecided
+                if samples >= longest && tail_slope_ratio(&ys) <= INTEGRATING_TAIL_RATIO =>
+            {
+                Shape::Settled
+            }
+            other => other,
+        };
+        match shape {
             Shape::Settled => {
                 return fopdt_fit(&ys, u)
                     .map(|model| (StepModel::SelfRegulating(model), experiments))
@@ -383,20 +394,6 @@ pub fn step_model(
             Shape::Undecided if samples < longest => {
                 samples = samples.saturating_mul(2).min(longest);
                 continue;
-            }
-            // The longest step, still neither: a lag so slow that its tail is only nearly
-            // flat (τ about 4× the longest step). Not a ramp (its slope falls), so the
-            // first-order fit, which then reads most of the rise.
-            Shape::Undecided if tail_slope_ratio(&ys) <= INTEGRATING_TAIL_RATIO => {
-                return fopdt_fit(&ys, u)
-                    .map(|model| (StepModel::SelfRegulating(model), experiments))
-                    .ok_or_else(|| {
-                        format!(
-                            "simc: the step response of the {} channel of {} cannot be fitted by a first-order model",
-                            channel.name(),
-                            plant.name()
-                        )
-                    });
             }
             Shape::Undecided => {
                 return Err(format!(
