@@ -14,22 +14,11 @@ mod support;
 use pid_nostd::Twist;
 use plant_model::{Fopdt, FopdtParams, SensorNoise};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 use support::logs;
 
 fn tuner(args: &[&str], dir: &Path) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_tuner-host"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
+    support::cli::tuner_ok(args, dir)
 }
 
 /// The `// AE <route>: linear=<v> angular=<v>` line of `text` as evaluate's first line.

@@ -23,7 +23,6 @@ use plant_model::{
     VariantBounds,
 };
 use std::path::Path;
-use std::process::Command;
 use support::logs;
 
 /// Evaluations per tuning run, and the seeds: the same for both sides. Under about 2000
@@ -37,18 +36,7 @@ const SEEDS: [&str; 3] = ["1", "2", "3"];
 const TOLERANCE: f64 = 0.05;
 
 fn tuner(args: &[&str], dir: &Path) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_tuner-host"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
+    String::from_utf8(support::cli::tuner_ok(args, dir).stdout).unwrap()
 }
 
 #[derive(serde::Serialize)]
