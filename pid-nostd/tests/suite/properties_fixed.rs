@@ -4,9 +4,9 @@
 #![cfg(feature = "fixed")]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
-mod common;
+use crate::common;
 
-use common::{Op, Spec, H};
+use crate::common::{Op, Spec, H};
 use pid_nostd::fixed::types::{I16F16, I32F32};
 use pid_nostd::{AntiWindup, DerivativeOn, Gains, Pid, PidConfig, Scalar};
 use proptest::prelude::*;

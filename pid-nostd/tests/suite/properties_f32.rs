@@ -2,9 +2,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
-mod common;
+use crate::common;
 
-use common::{Op, Spec, SATURATED};
+use crate::common::{Op, Spec, SATURATED};
 use pid_nostd::{AntiWindup, DerivativeOn, Gains, Pid, PidConfig};
 use proptest::prelude::*;
 
