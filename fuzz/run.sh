@@ -1,33 +1,69 @@
 #!/usr/bin/env bash
 # Every fuzz target for a bounded time from its seed corpus (CI: `fuzz/run.sh 20`).
-# Usage: fuzz/run.sh [SECONDS_PER_TARGET] [TARGET...]
+# Usage: fuzz/run.sh [--build-only] [SECONDS_PER_TARGET] [TARGET...]
+#   --build-only          build the instrumented targets and stop (CI builds them while
+#                         other steps run, then runs them)
+#   FUZZ_JOBS=N (env)     run N targets at once (default 1; libFuzzer is one process each)
 # New inputs go to a scratch corpus, so a run never changes the seeds in the repository;
 # a crash stops the run (non-zero exit) and leaves its input in fuzz/artifacts/<target>/.
 set -euo pipefail
 cd "$(dirname "$0")"
+build_only=0
+if [ "${1:-}" = --build-only ]; then
+  build_only=1
+  shift
+fi
 secs=${1:-20}
 shift || true
+case "$secs" in
+  '' | *[!0-9]*) echo "fuzz/run.sh: seconds per target must be a whole number, not '$secs'" >&2; exit 2 ;;
+esac
+jobs=${FUZZ_JOBS:-1}
+case "$jobs" in
+  '' | *[!0-9]* | 0) echo "fuzz/run.sh: FUZZ_JOBS must be a positive whole number, not '$jobs'" >&2; exit 2 ;;
+esac
 # No sanitizer: every crate here forbids unsafe code, so ASan would only slow the search;
 # debug assertions on, so integer and fixed-point overflow panics instead of wrapping.
 flags=(--sanitizer none --debug-assertions)
 cargo +nightly fuzz build "${flags[@]}"
+[ "$build_only" = 1 ] && exit 0
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   mapfile -t targets < <(cargo +nightly fuzz list)
 fi
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-for t in "${targets[@]}"; do
+
+# One target: its libFuzzer log in the scratch folder, its summary (or its crash) printed
+# when it ends, so parallel targets do not interleave their lines.
+fuzz_one() {
+  local t=$1 log="$scratch/$1.log"
   mkdir -p "$scratch/$t"
-  echo "+ fuzz $t for ${secs}s"
-  log="$scratch/$t.log"
   if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch/$t" "corpus/$t" -- \
     -max_total_time="$secs" -print_final_stats=1 >"$log" 2>&1; then
+    echo "+ fuzz $t for ${secs}s: FAILED"
     # The panic and libFuzzer's summary, not the failing input's multi-kilobyte dump.
     sed -n '/Output of `std::fmt::Debug`/q;p' "$log" | grep -vE '^ +(at |[0-9]+: )' |
       tail -n 30 | cut -c1-300
     echo "fuzz target $t failed: its input is in fuzz/artifacts/$t/" >&2
-    exit 1
+    return 1
   fi
+  echo "+ fuzz $t for ${secs}s: ok"
   grep -E '^(Done [0-9]+ runs|stat::number_of_executed_units|stat::peak_rss_mb)' "$log" || true
+}
+
+failed=0
+running=0
+for t in "${targets[@]}"; do
+  fuzz_one "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || failed=1
+    running=$((running - 1))
+  fi
 done
+while [ "$running" -gt 0 ]; do
+  wait -n || failed=1
+  running=$((running - 1))
+done
+exit "$failed"
