@@ -5,13 +5,12 @@
 use std::path::Path;
 use std::process::Command;
 
-/// A bag whose chunk header claims an uncompressed size of ~6.5·10¹⁸ bytes (found by
-/// `fuzz/run.sh 20 log_file`). The mcap crate reserved that size before decompressing,
-/// and `identify` aborted with "memory allocation of … bytes failed" (SIGABRT) instead
-/// of refusing the file; the reader now checks chunk sizes first.
-#[test]
-fn a_bag_with_an_impossible_chunk_size_is_refused_in_one_line() {
-    let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz_huge_chunk.mcap");
+/// `identify` on `fixture` must fail with exit 1 and one line naming the file, and write
+/// no plant.
+fn refused_in_one_line(fixture: &str) {
+    let bag = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(fixture);
     let dir = tempfile::tempdir().unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_tuner-host"))
         .args(["identify", "--out", "plant.toml", "--log"])
@@ -27,9 +26,25 @@ fn a_bag_with_an_impossible_chunk_size_is_refused_in_one_line() {
         o.status
     );
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        err.contains("fuzz_huge_chunk.mcap"),
-        "names the file: {err}"
-    );
+    assert!(err.contains(fixture), "names the file: {err}");
     assert!(!dir.path().join("plant.toml").exists());
+}
+
+/// A bag whose chunk header claims an uncompressed size of ~6.5·10¹⁸ bytes (found by
+/// `fuzz/run.sh 20 log_file`). The mcap crate reserved that size before decompressing,
+/// and `identify` aborted with "memory allocation of … bytes failed" (SIGABRT) instead
+/// of refusing the file; the reader now checks chunk sizes first.
+#[test]
+fn a_bag_with_an_impossible_chunk_size_is_refused_in_one_line() {
+    refused_in_one_line("fuzz_huge_chunk.mcap");
+}
+
+/// A bag with a zstd chunk of plausible size, one of whose records claims a length of
+/// ~6.0·10¹⁸ bytes (found by the 30-minute `log_file` run, 2026-12-18, after 2 264
+/// executions). The mcap crate's message stream sets no limit on a record inside a chunk
+/// and reserved that length to decompress into (SIGABRT); the reader now reads the
+/// records once with a limit first.
+#[test]
+fn a_bag_with_an_impossible_record_length_in_a_chunk_is_refused_in_one_line() {
+    refused_in_one_line("fuzz_huge_record.mcap");
 }

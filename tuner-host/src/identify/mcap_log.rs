@@ -39,6 +39,33 @@ fn check_chunk_sizes(bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
+/// Refuses a record inside a compressed chunk whose length field is larger than anything
+/// the file can hold, before the mcap crate's message stream (which sets no limit on them)
+/// reserves that length to decompress into (a record of 6.0·10¹⁸ bytes in a zstd chunk
+/// aborted the process, found by fuzzing). The records are read once through the crate's
+/// sans-I/O reader with a record length limit: what a chunk of this file can hold
+/// uncompressed ([`chunk_size_limit`] of the whole file).
+fn check_record_lengths(bytes: &[u8]) -> Result<(), String> {
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let limit = usize::try_from(chunk_size_limit(bytes.len())).unwrap_or(usize::MAX);
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default().with_record_length_limit(limit),
+    );
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        match event.map_err(|e| format!("corrupt MCAP: {e}"))? {
+            LinearReadEvent::ReadRequest(need) => {
+                let (now, later) = rest.split_at(need.min(rest.len()));
+                reader.insert(now.len()).copy_from_slice(now);
+                reader.notify_read(now.len());
+                rest = later;
+            }
+            LinearReadEvent::Record { .. } => {}
+        }
+    }
+    Ok(())
+}
+
 /// Reads the two topics of the bag at `path`.
 ///
 /// # Errors
@@ -49,7 +76,9 @@ pub fn read(path: &Path, topics: &Topics) -> Result<RawLog, IdentifyError> {
     let in_file = |e: IdentifyError| e.in_file(path);
     let bytes = std::fs::read(path)
         .map_err(|e| in_file(IdentifyError::new(format!("cannot read: {e}"))))?;
-    check_chunk_sizes(&bytes).map_err(|e| in_file(IdentifyError::new(e)))?;
+    check_chunk_sizes(&bytes)
+        .and_then(|()| check_record_lengths(&bytes))
+        .map_err(|e| in_file(IdentifyError::new(e)))?;
     let stream = mcap::MessageStream::new(&bytes)
         .map_err(|e| in_file(IdentifyError::new(format!("not an MCAP file: {e}"))))?;
     // Every topic seen, with its type, for the error that names them.
