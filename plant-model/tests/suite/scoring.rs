@@ -265,3 +265,17 @@ fn reported_ae_is_the_ae_or_the_largest_f32() {
         assert_eq!(m.reported_ae(), f32::MAX);
     }
 }
+
+#[test]
+fn a_step_within_a_millionth_of_the_measurement_is_measured_by_the_setpoint_change() {
+    // The measurement is exactly 1e-6 (f32) short of the new setpoint: not more than the
+    // 1e-6 the scorer calls "already there", so the amplitude is the setpoint change
+    // (about 1) and a 2e-6 bump is no overshoot to speak of.
+    let target = 1e-6_f32;
+    let s = step_of(-1.0, target, &[0.0, 2e-6, 1e-6, 1e-6]);
+    assert!(s.overshoot_pct < 0.01, "{s:?}");
+    // Twice that far, the distance to the measurement is the amplitude: going from 0 to
+    // 4e-6 on the way to 2e-6 is a 100 % overshoot.
+    let s = step_of(-1.0, 2e-6, &[0.0, 4e-6, 2e-6, 2e-6]);
+    assert!((s.overshoot_pct - 100.0).abs() < 0.01, "{s:?}");
+}
