@@ -141,3 +141,32 @@ fn dynamic_routes_mix_signs_holds_and_ramps_as_configured() {
             .all(|s| s.shape == Shape::Ramp && s.linear == 0.0 && s.angular == 0.0));
     }
 }
+
+#[test]
+fn a_ramp_probability_of_zero_gives_no_ramp_even_on_a_draw_of_exactly_zero() {
+    // With no holds, each segment draws duration, hold?, linear, hold?, angular, ramp?: the
+    // ramp draw is SplitMix64's 6th output. This seed makes that output's top 24 bits 0
+    // (the finaliser inverted by hand), so the draw is exactly 0.0 — not below 0.
+    let seed = 0xC35B_5ED3_8470_449D;
+    let config = DynamicRouteConfig {
+        segments: 1,
+        hold_probability: 0.0,
+        ramp_probability: 0.0,
+        ..DynamicRouteConfig::default()
+    };
+    let route = Route::dynamic(seed, &config);
+    assert_eq!(
+        route.segments()[0].shape,
+        Shape::Step,
+        "{:?}",
+        route.segments()
+    );
+    // And with any other seed: never a ramp.
+    for seed in 0..200 {
+        let route = Route::dynamic(seed, &config);
+        assert!(
+            route.segments().iter().all(|s| s.shape == Shape::Step),
+            "seed {seed}"
+        );
+    }
+}
