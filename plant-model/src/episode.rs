@@ -6,7 +6,7 @@
 //! then `y_{k+1} = plant.step(u_k)`. Values cross to the controller's scalar type with
 //! [`Scalar::from_f32`] and back with [`Scalar::to_f32`].
 
-use crate::metrics::{ChannelAccumulator, ChannelMetrics};
+use crate::metrics::{mean, AverageError, ChannelAccumulator, ChannelMetrics};
 use crate::route::Shape;
 use crate::{Plant, Route, SAMPLE_TIME_S};
 use pid_nostd::{DualPid, Scalar, Twist};
@@ -97,7 +97,7 @@ pub fn run_episode_carry_over<T: Scalar, P: Plant, O: Observer + ?Sized>(
     initial_measurement: Twist<f32>,
     observer: &mut O,
 ) -> EpisodeReport {
-    let [report] = lockstep(
+    let [report] = lockstep::<T, P, FullScore, 1>(
         core::array::from_mut(controller),
         core::array::from_mut(plant),
         route,
@@ -119,7 +119,7 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
     for plant in plants.iter_mut() {
         plant.reset();
     }
-    lockstep(
+    lockstep::<T, P, FullScore, L>(
         controllers,
         plants,
         route,
@@ -128,16 +128,162 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
     )
 }
 
-/// The scoring state of one lane.
-struct Lane {
+/// `L` episodes from rest in lockstep, as [`run_episodes`], scored by their AE only: for
+/// each lane, the `ae` and `diverged` of the report [`run_episodes`] gives, bit for bit
+/// (the same sums in the same order), without the other metrics. What a search needs per
+/// candidate, at a fraction of the scoring work.
+pub fn run_episodes_ae<T: Scalar, P: Plant, const L: usize>(
+    controllers: &mut [DualPid<T>; L],
+    plants: &mut [P; L],
+    route: &Route,
+) -> [AverageError; L] {
+    for plant in plants.iter_mut() {
+        plant.reset();
+    }
+    lockstep::<T, P, AeScore, L>(
+        controllers,
+        plants,
+        route,
+        [Twist::new(0.0, 0.0); L],
+        |_, _| {},
+    )
+}
+
+/// What a lane is scored by while it runs: every metric ([`FullScore`]) or the AE alone
+/// ([`AeScore`]). Both see the same samples in the same order.
+trait Score {
+    /// The result of one lane.
+    type Report;
+    /// Whether [`begin_segment`](Score::begin_segment) and
+    /// [`end_segment`](Score::end_segment) do anything (they are skipped if not).
+    const SEGMENTS: bool;
+    fn new() -> Self;
+    /// A segment of `samples` samples starts (see `ChannelAccumulator::begin_segment`).
+    fn begin_segment(
+        &mut self,
+        segment: usize,
+        samples: usize,
+        step_from: Twist<Option<f32>>,
+        target: Twist<f32>,
+        measurement: Twist<f32>,
+    );
+    /// Sample `k`: setpoint `r`, measurement `y` as scored.
+    fn push(&mut self, k: usize, r: Twist<f32>, y: Twist<f32>);
+    fn end_segment(&mut self);
+    fn finish(self, final_measurement: Twist<f32>, diverged: bool) -> Self::Report;
+}
+
+/// Every metric of [`EpisodeReport`].
+struct FullScore {
     linear: ChannelAccumulator,
     angular: ChannelAccumulator,
+}
+
+impl Score for FullScore {
+    type Report = EpisodeReport;
+    const SEGMENTS: bool = true;
+
+    fn new() -> Self {
+        Self {
+            linear: ChannelAccumulator::new(),
+            angular: ChannelAccumulator::new(),
+        }
+    }
+
+    fn begin_segment(
+        &mut self,
+        segment: usize,
+        samples: usize,
+        step_from: Twist<Option<f32>>,
+        target: Twist<f32>,
+        y: Twist<f32>,
+    ) {
+        self.linear
+            .begin_segment(segment, samples, step_from.linear, target.linear, y.linear);
+        self.angular.begin_segment(
+            segment,
+            samples,
+            step_from.angular,
+            target.angular,
+            y.angular,
+        );
+    }
+
+    #[inline]
+    fn push(&mut self, k: usize, r: Twist<f32>, y: Twist<f32>) {
+        self.linear.push(k, r.linear, y.linear);
+        self.angular.push(k, r.angular, y.angular);
+    }
+
+    fn end_segment(&mut self) {
+        self.linear.end_segment();
+        self.angular.end_segment();
+    }
+
+    fn finish(self, final_measurement: Twist<f32>, diverged: bool) -> EpisodeReport {
+        EpisodeReport {
+            linear: self.linear.finish(),
+            angular: self.angular.finish(),
+            final_measurement,
+            diverged,
+        }
+    }
+}
+
+/// The AE of both channels alone: `ChannelAccumulator`'s `Σ|e_k|` and count, nothing else.
+struct AeScore {
+    sum_abs: Twist<f32>,
+    count: usize,
+}
+
+impl Score for AeScore {
+    type Report = AverageError;
+    const SEGMENTS: bool = false;
+
+    fn new() -> Self {
+        Self {
+            sum_abs: Twist::new(0.0, 0.0),
+            count: 0,
+        }
+    }
+
+    fn begin_segment(
+        &mut self,
+        _: usize,
+        _: usize,
+        _: Twist<Option<f32>>,
+        _: Twist<f32>,
+        _: Twist<f32>,
+    ) {
+    }
+
+    #[inline]
+    fn push(&mut self, _k: usize, r: Twist<f32>, y: Twist<f32>) {
+        self.sum_abs.linear += libm::fabsf(r.linear - y.linear);
+        self.sum_abs.angular += libm::fabsf(r.angular - y.angular);
+        self.count += 1;
+    }
+
+    fn end_segment(&mut self) {}
+
+    fn finish(self, _: Twist<f32>, diverged: bool) -> AverageError {
+        AverageError {
+            linear: mean(self.sum_abs.linear, self.count),
+            angular: mean(self.sum_abs.angular, self.count),
+            diverged,
+        }
+    }
+}
+
+/// The scoring state of one lane.
+struct Lane<S> {
+    score: S,
     y: Twist<f32>,
     last_valid: Twist<f32>,
     diverged: bool,
 }
 
-impl Lane {
+impl<S: Score> Lane<S> {
     /// `y_k` checked for divergence, and the measurement it is scored as.
     #[inline]
     fn scored(&mut self, r: Twist<f32>) -> Twist<f32> {
@@ -155,38 +301,31 @@ impl Lane {
         }
     }
 
-    fn finish(mut self) -> EpisodeReport {
-        self.linear.end_segment();
-        self.angular.end_segment();
+    fn finish(mut self) -> S::Report {
+        self.score.end_segment();
         if !self.diverged && valid(self.y) {
             self.last_valid = self.y;
         } else {
             self.diverged = true;
         }
-        EpisodeReport {
-            linear: self.linear.finish(),
-            angular: self.angular.finish(),
-            final_measurement: self.last_valid,
-            diverged: self.diverged,
-        }
+        self.score.finish(self.last_valid, self.diverged)
     }
 }
 
 /// The episode runner: resets the controllers (not the plants), then runs the route from
-/// `initial` on every lane. Lane `i`'s samples go to `observe(i, ..)`.
-fn lockstep<T: Scalar, P: Plant, const L: usize>(
+/// `initial` on every lane, scored by `S`. Lane `i`'s samples go to `observe(i, ..)`.
+fn lockstep<T: Scalar, P: Plant, S: Score, const L: usize>(
     controllers: &mut [DualPid<T>; L],
     plants: &mut [P; L],
     route: &Route,
     initial: [Twist<f32>; L],
     mut observe: impl FnMut(usize, &Sample),
-) -> [EpisodeReport; L] {
+) -> [S::Report; L] {
     for controller in controllers.iter_mut() {
         controller.reset();
     }
     let mut lanes = initial.map(|y| Lane {
-        linear: ChannelAccumulator::new(),
-        angular: ChannelAccumulator::new(),
+        score: S::new(),
         y,
         last_valid: Twist::new(0.0, 0.0),
         diverged: false,
@@ -203,11 +342,10 @@ fn lockstep<T: Scalar, P: Plant, const L: usize>(
             *scored = lane.scored(r);
         }
 
-        if segment != current_segment {
+        if S::SEGMENTS && segment != current_segment {
             if let Some(previous) = route.segments().get(current_segment) {
                 for lane in &mut lanes {
-                    lane.linear.end_segment();
-                    lane.angular.end_segment();
+                    lane.score.end_segment();
                 }
                 previous_setpoint = previous.setpoint();
             }
@@ -215,18 +353,13 @@ fn lockstep<T: Scalar, P: Plant, const L: usize>(
                 let samples = route.segment_samples(segment);
                 let is_step = s.shape == Shape::Step;
                 let step = |from: f32, to: f32| (is_step && from != to).then_some(from);
-                let step_linear = step(previous_setpoint.linear, s.linear);
-                let step_angular = step(previous_setpoint.angular, s.angular);
+                let step_from = Twist::new(
+                    step(previous_setpoint.linear, s.linear),
+                    step(previous_setpoint.angular, s.angular),
+                );
                 for (lane, y) in lanes.iter_mut().zip(&scored) {
-                    lane.linear
-                        .begin_segment(segment, samples, step_linear, s.linear, y.linear);
-                    lane.angular.begin_segment(
-                        segment,
-                        samples,
-                        step_angular,
-                        s.angular,
-                        y.angular,
-                    );
+                    lane.score
+                        .begin_segment(segment, samples, step_from, s.setpoint(), *y);
                 }
             }
             current_segment = segment;
@@ -235,8 +368,7 @@ fn lockstep<T: Scalar, P: Plant, const L: usize>(
         let rows = lanes.iter_mut().zip(controllers.iter_mut()).zip(&scored);
         let outs = commands.iter_mut().zip(&mut active);
         for (i, (((lane, controller), y), (command, on))) in rows.zip(outs).enumerate() {
-            lane.linear.push(k, r.linear, y.linear);
-            lane.angular.push(k, r.angular, y.angular);
+            lane.score.push(k, r, *y);
             *command = if lane.diverged {
                 Twist::new(0.0, 0.0)
             } else {

@@ -64,14 +64,14 @@ mod words;
 pub use conditions::{ConditionBounds, Conditions, Terrain};
 pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
-    run_episode, run_episode_carry_over, run_episode_observed, run_episodes, EpisodeReport,
-    Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
+    run_episode, run_episode_carry_over, run_episode_observed, run_episodes, run_episodes_ae,
+    EpisodeReport, Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
 };
 pub use error::PlantError;
 pub use fopdt::{Fopdt, FopdtParams};
 pub use husky::Husky;
 pub use husky_params::{HuskyParams, VariantBounds, MAX_EXTRA_DELAY_SAMPLES};
-pub use metrics::{ChannelMetrics, StepMetrics};
+pub use metrics::{AverageError, ChannelMetrics, StepMetrics};
 pub use morse::{MorseLike, MorseLikeParams};
 pub use noise::SensorNoise;
 pub use plant::{AnyPlant, Plant};

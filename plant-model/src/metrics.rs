@@ -67,12 +67,48 @@ impl ChannelMetrics {
     /// it: `ae`, or `f32::MAX` should it ever not be finite. One rule for every consumer,
     /// so host and target print the same line for any episode.
     pub fn reported_ae(&self) -> f32 {
-        if self.ae.is_finite() {
-            self.ae
-        } else {
-            f32::MAX
-        }
+        reported(self.ae)
     }
+}
+
+/// The AE of both channels of one episode and whether it diverged: the part of an
+/// [`EpisodeReport`](crate::EpisodeReport) a search scores candidates by
+/// ([`run_episodes_ae`](crate::run_episodes_ae)), equal bit for bit to the report's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AverageError {
+    /// [`ChannelMetrics::ae`] of the linear channel.
+    pub linear: f32,
+    /// [`ChannelMetrics::ae`] of the angular channel.
+    pub angular: f32,
+    /// [`EpisodeReport::diverged`](crate::EpisodeReport::diverged).
+    pub diverged: bool,
+}
+
+impl AverageError {
+    /// The linear AE as [`ChannelMetrics::reported_ae`] gives it.
+    pub fn reported_linear(&self) -> f32 {
+        reported(self.linear)
+    }
+
+    /// The angular AE as [`ChannelMetrics::reported_ae`] gives it.
+    pub fn reported_angular(&self) -> f32 {
+        reported(self.angular)
+    }
+}
+
+/// An AE as reported: itself, or `f32::MAX` should it not be finite.
+fn reported(ae: f32) -> f32 {
+    if ae.is_finite() {
+        ae
+    } else {
+        f32::MAX
+    }
+}
+
+/// `sum` over `count` samples (`count` of 0 counts as 1), as every AE is computed.
+#[inline]
+pub(crate) fn mean(sum: f32, count: usize) -> f32 {
+    sum / count.max(1) as f32
 }
 
 /// The step being measured.
@@ -264,7 +300,7 @@ impl ChannelAccumulator {
     pub(crate) fn finish(self) -> ChannelMetrics {
         let n = self.count.max(1) as f32;
         ChannelMetrics {
-            ae: self.sum_abs / n,
+            ae: mean(self.sum_abs, self.count),
             iae: self.sum_abs * SAMPLE_TIME_S,
             ise: self.sum_sq * SAMPLE_TIME_S,
             mse: self.sum_sq / n,

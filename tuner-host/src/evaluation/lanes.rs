@@ -1,6 +1,6 @@
 //! Many genomes at once: the from-rest evaluations of a batch run [`LANES`] at a time in
-//! lockstep ([`plant_model::run_episodes`]), each lane bit for bit the episode it would be
-//! alone, so the processor overlaps the lanes' independent chains of arithmetic (a lone
+//! lockstep ([`plant_model::run_episodes_ae`]: scored by their AE alone, the only metric a
+//! search reads), each lane bit for bit the episode it would be alone, so the processor overlaps the lanes' independent chains of arithmetic (a lone
 //! closed loop is one long dependency chain: latency-bound).
 //!
 //! Threads: the batch is cut into one contiguous part per thread of the current rayon pool
@@ -8,7 +8,7 @@
 //! 20 genomes (two parts of 10: 8 + 2 lanes each). The grouping changes only the speed:
 //! no lane sees another, so the results are the same bytes for any thread count.
 
-use crate::evaluation::episode::{fitness_of, ScalarKind, UNFIT};
+use crate::evaluation::episode::{ScalarKind, UNFIT};
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{DualPid, DualPidConfig, Scalar};
@@ -101,12 +101,15 @@ fn run<T: Scalar, P: Plant + Copy, const L: usize>(
     let mut lanes = built.iter().map(|pid| pid.unwrap_or(spare));
     let mut controllers: [DualPid<T>; L] = core::array::from_fn(|_| lanes.next().unwrap_or(spare));
     let mut plants = [plant; L];
-    let reports = plant_model::run_episodes(&mut controllers, &mut plants, route);
+    let scores = plant_model::run_episodes_ae(&mut controllers, &mut plants, route);
     built
         .iter()
-        .zip(&reports)
-        .map(|(pid, report)| match pid {
-            Some(_) => fitness_of(report),
+        .zip(&scores)
+        .map(|(pid, ae)| match pid {
+            Some(_) => Fitness {
+                linear: ae.reported_linear(),
+                angular: ae.reported_angular(),
+            },
             None => unfit(),
         })
         .collect()
