@@ -1,6 +1,7 @@
 //! Validation of a [`PidConfig`] and the coefficients [`Pid::update`](crate::Pid::update)
 //! runs on, computed once (the only divisions of the crate are here, all checked).
 
+use crate::arith::Arith;
 use crate::{
     AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig, Scalar, MAX_COEFFICIENT_ERROR,
 };
@@ -21,12 +22,16 @@ pub(crate) enum Windup {
 /// state next to the previous D input), LLVM packs `ad·D` and `bd·Δ` into one vector
 /// multiply whose 16-byte load spans fields the previous update stored one by one, and
 /// store-to-load forwarding then stalls every update (measured: about 2× slower on x86-64).
+///
+/// Generic over [`Arith`]: one controller's coefficients (`T: Scalar`) or `L`
+/// controllers' side by side ([`PidLanes`](crate::PidLanes)), whose options (`windup`,
+/// `derivative_on`, `rate_limited`) are then the same in every lane.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
-pub(crate) struct Coefficients<T: Scalar> {
+pub(crate) struct Coefficients<T: Arith> {
     /// `ki · h`, exact in the accumulator type (see [`Scalar::Accumulator`]). First, as
     /// the accumulator of fixed point is 8-byte aligned: no padding before it.
-    pub(crate) bi: T::Accumulator,
+    pub(crate) bi: T::Acc,
     pub(crate) kp: T,
     /// `Tf / (Tf + h)`
     pub(crate) ad: T,

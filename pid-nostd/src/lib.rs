@@ -50,15 +50,19 @@
 #![deny(missing_docs)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
+mod arith;
 mod coefficients;
 mod config;
 mod dual;
+mod lanes;
 mod pid;
 mod sample_time;
 pub mod scalar;
+mod update;
 
 pub use config::{AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig, MAX_COEFFICIENT_ERROR};
 pub use dual::{DualPid, DualPidConfig, Twist};
+pub use lanes::{DualPidLanes, PidLanes};
 pub use pid::{Pid, Terms};
 pub use sample_time::{sample_time, InexactSampleTime, MAX_SAMPLE_TIME_ERROR};
 pub use scalar::Scalar;

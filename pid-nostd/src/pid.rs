@@ -22,8 +22,9 @@
 //! rounded to a whole LSB, so a slow integral settles without a one-sided offset. The
 //! output reads the integral rounded to the nearest scalar.
 
-use crate::coefficients::{gain_coefficients, Coefficients, Windup};
-use crate::{ConfigError, DerivativeOn, Gains, PidConfig, Scalar};
+use crate::coefficients::{gain_coefficients, Coefficients};
+use crate::update::{clamp_acc, State};
+use crate::{ConfigError, Gains, PidConfig, Scalar};
 
 /// The contributions to the last output, for telemetry and tuning.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,24 +68,11 @@ pub struct Terms<T> {
 ///   call [`update_or_hold`](Pid::update_or_hold), so a missing frame holds as NaN does
 ///   in floating point (`from_f32(NaN)` is 0, which would be taken as a real measurement).
 #[derive(Clone, Copy, Debug)]
-#[repr(C)] // field order matters, see `Coefficients`
+#[repr(C)]
 pub struct Pid<T: Scalar> {
-    c: Coefficients<T>,
-    /// The I term for the next update, in the wide accumulator of fixed point (see
-    /// [`Scalar::Accumulator`]): steps under one LSB of `T` add up instead of being lost.
-    integral: T::Accumulator,
-    /// The filtered D term of the last update.
-    derivative: T,
-    /// `b·r − y` at the last update: P telemetry and bumpless `kp` changes.
-    proportional_input: T,
-    /// The signal the D term differentiates, at the last update.
-    previous_d_input: T,
-    /// The I term that entered the last output (telemetry).
-    integral_used: T,
-    feed_forward_term: T,
-    last_output: T,
-    has_previous: bool,
-    saturated: bool,
+    /// Coefficients and state; the update itself is [`State::update`], shared with
+    /// [`PidLanes`](crate::PidLanes).
+    pub(crate) state: State<T>,
 }
 
 impl<T: Scalar> Pid<T> {
@@ -115,21 +103,9 @@ impl<T: Scalar> Pid<T> {
     /// assert_eq!(Pid::new(no_time).err(), Some(ConfigError::NotPositive("sample_time_s")));
     /// ```
     pub fn new(config: PidConfig<T>) -> Result<Self, ConfigError> {
-        let c = Coefficients::from_config(&config)?;
-        let mut pid = Self {
-            c,
-            integral: T::ZERO.to_accumulator(),
-            integral_used: T::ZERO,
-            derivative: T::ZERO,
-            previous_d_input: T::ZERO,
-            proportional_input: T::ZERO,
-            feed_forward_term: T::ZERO,
-            last_output: T::ZERO,
-            has_previous: false,
-            saturated: false,
-        };
-        pid.reset();
-        Ok(pid)
+        Ok(Self {
+            state: State::new(Coefficients::from_config(&config)?),
+        })
     }
 
     /// One control step: the output for `setpoint` and `measurement`, within the limits.
@@ -153,70 +129,7 @@ impl<T: Scalar> Pid<T> {
     /// # Ok::<(), pid_nostd::ConfigError>(())
     /// ```
     pub fn update(&mut self, setpoint: T, measurement: T) -> T {
-        if !(setpoint.is_finite() && measurement.is_finite()) {
-            return self.last_output;
-        }
-        let c = &self.c;
-        let error = setpoint.sub_sat(measurement);
-        let proportional_input = c.setpoint_weight.mul_sat(setpoint).sub_sat(measurement);
-        let p = c.kp.mul_sat(proportional_input);
-        let (derivative, d_input) = self.derivative_step(setpoint, measurement);
-        let ff = c.feed_forward.mul_sat(setpoint);
-        // The integral is added last and everything that does not depend on it is computed
-        // beside it: the chain from one sample's integral to the next is what bounds the
-        // speed of a loop of updates.
-        let rest = p.add_sat(derivative).add_sat(ff);
-        let integral_term = T::from_accumulator(self.integral);
-        let unlimited = rest.add_sat(integral_term);
-        let (lo, hi) = self.output_bounds();
-        let output = unlimited.clamp_to(lo, hi);
-
-        let step = T::accumulator_mul(c.bi, error);
-        let zero = T::ZERO.to_accumulator();
-        let integral = match c.windup {
-            Windup::None => T::accumulator_add(self.integral, step),
-            Windup::Conditional => {
-                // Freeze only the steps that push further into the limit that is active.
-                let pushes_up = unlimited > hi && step > zero;
-                let pushes_down = unlimited < lo && step < zero;
-                if pushes_up || pushes_down {
-                    self.integral
-                } else {
-                    T::accumulator_add(self.integral, step)
-                }
-            }
-            // `u − v` is taken in the integral's own terms, `clamp(I, lo − rest, hi − rest) − I`
-            // (equal in exact arithmetic), so the integral does not wait for the output.
-            // Without integral action (ki = 0) there is nothing to wind up, and tracking
-            // would only leave a P or PD controller with a lasting bias: no tracking then.
-            Windup::BackCalculation if c.bi != zero => {
-                let tracked = integral_term.clamp_to(lo.sub_sat(rest), hi.sub_sat(rest));
-                let excess = tracked.sub_sat(integral_term);
-                T::accumulator_add(
-                    T::accumulator_add(self.integral, step),
-                    c.tracking_gain.mul_accumulate(excess),
-                )
-            }
-            Windup::BackCalculation => self.integral,
-        };
-        let integral = clamp_accumulator::<T>(integral, c.integral_min, c.integral_max);
-
-        if !(unlimited.is_finite()
-            && derivative.is_finite()
-            && T::from_accumulator(integral).is_finite())
-        {
-            return self.last_output;
-        }
-        self.integral_used = integral_term;
-        self.integral = integral;
-        self.derivative = derivative;
-        self.previous_d_input = d_input;
-        self.has_previous = true;
-        self.proportional_input = proportional_input;
-        self.feed_forward_term = ff;
-        self.saturated = output != unlimited;
-        self.last_output = output;
-        output
+        self.state.update(setpoint, measurement)
     }
 
     /// [`update`](Pid::update) for a measurement that may be missing: `None` (a dropped
@@ -240,7 +153,7 @@ impl<T: Scalar> Pid<T> {
     pub fn update_or_hold(&mut self, setpoint: T, measurement: Option<T>) -> T {
         match measurement {
             Some(measurement) => self.update(setpoint, measurement),
-            None => self.last_output,
+            None => self.state.last_output,
         }
     }
 
@@ -268,13 +181,13 @@ impl<T: Scalar> Pid<T> {
     /// ```
     pub fn track_manual(&mut self, setpoint: T, measurement: T, manual_output: T) -> T {
         if !(setpoint.is_finite() && measurement.is_finite() && manual_output.is_finite()) {
-            return self.last_output;
+            return self.state.last_output;
         }
-        let c = &self.c;
+        let c = &self.state.c;
         let output = manual_output.clamp_to(c.output_min, c.output_max);
         let proportional_input = c.setpoint_weight.mul_sat(setpoint).sub_sat(measurement);
         let p = c.kp.mul_sat(proportional_input);
-        let (derivative, d_input) = self.derivative_step(setpoint, measurement);
+        let (derivative, d_input) = self.state.derivative_step(setpoint, measurement);
         let ff = c.feed_forward.mul_sat(setpoint);
         // The next automatic sample starts from the D term decayed by one filter step
         // (`ad·D`, the same inputs giving no new difference), so that is what the integral
@@ -285,51 +198,18 @@ impl<T: Scalar> Pid<T> {
             .sub_sat(ff)
             .clamp_to(c.integral_min, c.integral_max);
         if !(derivative.is_finite() && integral.is_finite()) {
-            return self.last_output;
+            return self.state.last_output;
         }
-        self.integral_used = integral;
-        self.integral = integral.to_accumulator();
-        self.derivative = derivative;
-        self.previous_d_input = d_input;
-        self.has_previous = true;
-        self.proportional_input = proportional_input;
-        self.feed_forward_term = ff;
-        self.saturated = false;
-        self.last_output = output;
+        self.state.integral_used = integral;
+        self.state.integral = integral.to_accumulator();
+        self.state.derivative = derivative;
+        self.state.previous_d_input = d_input;
+        self.state.has_previous = true;
+        self.state.proportional_input = proportional_input;
+        self.state.feed_forward_term = ff;
+        self.state.saturated = false;
+        self.state.last_output = output;
         output
-    }
-
-    /// The filtered D term for this sample and the signal it differentiates.
-    #[inline]
-    fn derivative_step(&self, setpoint: T, measurement: T) -> (T, T) {
-        let c = &self.c;
-        let d_input = match c.derivative_on {
-            DerivativeOn::Measurement => measurement.neg_sat(),
-            DerivativeOn::Error => setpoint.sub_sat(measurement),
-        };
-        let derivative = if self.has_previous {
-            c.ad.mul_sat(self.derivative)
-                .add_sat(c.bd.mul_sat(d_input.sub_sat(self.previous_d_input)))
-        } else {
-            T::ZERO
-        };
-        (derivative, d_input)
-    }
-
-    /// The range this sample's output may take: the output limits and, if configured,
-    /// the slew limit around the last output. The last output is inside the limits, so the
-    /// two ranges overlap and one clamp to their intersection equals the two clamps in turn.
-    #[inline]
-    fn output_bounds(&self) -> (T, T) {
-        let c = &self.c;
-        if c.rate_limited {
-            (
-                c.output_min.max_of(self.last_output.sub_sat(c.max_step)),
-                c.output_max.min_of(self.last_output.add_sat(c.max_step)),
-            )
-        } else {
-            (c.output_min, c.output_max)
-        }
     }
 
     /// Back to rest: integral 0 (within its limits), no previous sample, previous output 0
@@ -350,17 +230,7 @@ impl<T: Scalar> Pid<T> {
     /// # Ok::<(), pid_nostd::ConfigError>(())
     /// ```
     pub fn reset(&mut self) {
-        let c = &self.c;
-        let integral = T::ZERO.clamp_to(c.integral_min, c.integral_max);
-        self.integral = integral.to_accumulator();
-        self.integral_used = integral;
-        self.derivative = T::ZERO;
-        self.previous_d_input = T::ZERO;
-        self.proportional_input = T::ZERO;
-        self.feed_forward_term = T::ZERO;
-        self.last_output = T::ZERO.clamp_to(c.output_min, c.output_max);
-        self.has_previous = false;
-        self.saturated = false;
+        self.state.reset();
     }
 
     /// Changes the gains without a bump in the output: the integral is kept as a term (so
@@ -391,28 +261,31 @@ impl<T: Scalar> Pid<T> {
     /// fixed point a `kd/(Tf+h)` that overflows or rounds to 0; the controller is unchanged
     /// then.
     pub fn set_gains(&mut self, gains: Gains<T>) -> Result<(), ConfigError> {
-        let (kp, bi, bd) =
-            gain_coefficients(&gains, self.c.sample_time_s, self.c.derivative_filter_s)?;
-        if self.has_previous {
-            let old_p = self.c.kp.mul_sat(self.proportional_input);
-            let new_p = kp.mul_sat(self.proportional_input);
+        let (kp, bi, bd) = gain_coefficients(
+            &gains,
+            self.state.c.sample_time_s,
+            self.state.c.derivative_filter_s,
+        )?;
+        if self.state.has_previous {
+            let old_p = self.state.c.kp.mul_sat(self.state.proportional_input);
+            let new_p = kp.mul_sat(self.state.proportional_input);
             let shift = old_p.sub_sat(new_p);
-            let integral = clamp_accumulator::<T>(
-                T::accumulator_add(self.integral, shift.to_accumulator()),
-                self.c.integral_min,
-                self.c.integral_max,
+            let integral = clamp_acc::<T>(
+                T::accumulator_add(self.state.integral, shift.to_accumulator()),
+                self.state.c.integral_min,
+                self.state.c.integral_max,
             );
             // Telemetry: the last output re-split under the new kp, so the terms still add up.
-            let integral_used = self.integral_used.add_sat(shift);
+            let integral_used = self.state.integral_used.add_sat(shift);
             if !(T::from_accumulator(integral).is_finite() && integral_used.is_finite()) {
                 return Err(ConfigError::NonFinite("integral after the gain change"));
             }
-            self.integral = integral;
-            self.integral_used = integral_used;
+            self.state.integral = integral;
+            self.state.integral_used = integral_used;
         }
-        self.c.kp = kp;
-        self.c.bi = bi;
-        self.c.bd = bd;
+        self.state.c.kp = kp;
+        self.state.c.bi = bi;
+        self.state.c.bd = bd;
         Ok(())
     }
 
@@ -439,35 +312,22 @@ impl<T: Scalar> Pid<T> {
     /// ```
     pub fn terms(&self) -> Terms<T> {
         Terms {
-            p: self.c.kp.mul_sat(self.proportional_input),
-            i: self.integral_used,
-            d: self.derivative,
-            ff: self.feed_forward_term,
-            output: self.last_output,
-            saturated: self.saturated,
+            p: self.state.c.kp.mul_sat(self.state.proportional_input),
+            i: self.state.integral_used,
+            d: self.state.derivative,
+            ff: self.state.feed_forward_term,
+            output: self.state.last_output,
+            saturated: self.state.saturated,
         }
     }
 
     /// The integral term the next update starts from (in output units).
     pub fn integral(&self) -> T {
-        T::from_accumulator(self.integral)
+        T::from_accumulator(self.state.integral)
     }
 
     /// The last output returned (0 limited into the output range before the first update).
     pub fn last_output(&self) -> T {
-        self.last_output
-    }
-}
-
-/// `value` limited to `[lo, hi]` in the accumulator type, with [`Scalar::clamp_to`]'s rules
-/// (never panics; NaN stays NaN, so the finiteness check that follows catches it).
-#[inline]
-fn clamp_accumulator<T: Scalar>(value: T::Accumulator, lo: T, hi: T) -> T::Accumulator {
-    let (lo, hi) = (lo.to_accumulator(), hi.to_accumulator());
-    let raised = if lo > value { lo } else { value };
-    if hi < raised {
-        hi
-    } else {
-        raised
+        self.state.last_output
     }
 }

@@ -9,7 +9,7 @@
 use crate::metrics::{mean, AverageError, ChannelAccumulator, ChannelMetrics};
 use crate::route::Shape;
 use crate::{Plant, Route, SAMPLE_TIME_S};
-use pid_nostd::{DualPid, Scalar, Twist};
+use pid_nostd::{DualPid, DualPidLanes, Scalar, Twist};
 
 /// A measurement beyond this magnitude (or a non-finite one) means the loop diverged.
 pub const DIVERGENCE_LIMIT: f32 = 1.0e6;
@@ -97,7 +97,7 @@ pub fn run_episode_carry_over<T: Scalar, P: Plant, O: Observer + ?Sized>(
     initial_measurement: Twist<f32>,
     observer: &mut O,
 ) -> EpisodeReport {
-    let [report] = lockstep::<T, P, FullScore, 1>(
+    let [report] = lockstep::<[DualPid<T>; 1], P, FullScore, 1>(
         core::array::from_mut(controller),
         core::array::from_mut(plant),
         route,
@@ -119,7 +119,7 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
     for plant in plants.iter_mut() {
         plant.reset();
     }
-    lockstep::<T, P, FullScore, L>(
+    lockstep::<[DualPid<T>; L], P, FullScore, L>(
         controllers,
         plants,
         route,
@@ -131,16 +131,17 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
 /// `L` episodes from rest in lockstep, as [`run_episodes`], scored by their AE only: for
 /// each lane, the `ae` and `diverged` of the report [`run_episodes`] gives, bit for bit
 /// (the same sums in the same order), without the other metrics. What a search needs per
-/// candidate, at a fraction of the scoring work.
-pub fn run_episodes_ae<T: Scalar, P: Plant, const L: usize>(
-    controllers: &mut [DualPid<T>; L],
+/// candidate, at a fraction of the scoring work. The controllers are `L` [`DualPid`]s or,
+/// faster, a [`DualPidLanes`] (the same update on all lanes at once).
+pub fn run_episodes_ae<C: LaneControllers<L>, P: Plant, const L: usize>(
+    controllers: &mut C,
     plants: &mut [P; L],
     route: &Route,
 ) -> [AverageError; L] {
     for plant in plants.iter_mut() {
         plant.reset();
     }
-    lockstep::<T, P, AeScore, L>(
+    lockstep::<C, P, AeScore, L>(
         controllers,
         plants,
         route,
@@ -314,16 +315,14 @@ impl<S: Score> Lane<S> {
 
 /// The episode runner: resets the controllers (not the plants), then runs the route from
 /// `initial` on every lane, scored by `S`. Lane `i`'s samples go to `observe(i, ..)`.
-fn lockstep<T: Scalar, P: Plant, S: Score, const L: usize>(
-    controllers: &mut [DualPid<T>; L],
+fn lockstep<C: LaneControllers<L>, P: Plant, S: Score, const L: usize>(
+    controllers: &mut C,
     plants: &mut [P; L],
     route: &Route,
     initial: [Twist<f32>; L],
     mut observe: impl FnMut(usize, &Sample),
 ) -> [S::Report; L] {
-    for controller in controllers.iter_mut() {
-        controller.reset();
-    }
+    controllers.reset();
     let mut lanes = initial.map(|y| Lane {
         score: S::new(),
         y,
@@ -365,17 +364,19 @@ fn lockstep<T: Scalar, P: Plant, S: Score, const L: usize>(
             current_segment = segment;
         }
 
-        let rows = lanes.iter_mut().zip(controllers.iter_mut()).zip(&scored);
-        let outs = commands.iter_mut().zip(&mut active);
-        for (i, (((lane, controller), y), (command, on))) in rows.zip(outs).enumerate() {
+        let mut measurements = [Twist::new(0.0, 0.0); L];
+        for (((lane, y), on), m) in lanes
+            .iter_mut()
+            .zip(&scored)
+            .zip(&mut active)
+            .zip(&mut measurements)
+        {
             lane.score.push(k, r, *y);
-            *command = if lane.diverged {
-                Twist::new(0.0, 0.0)
-            } else {
-                let u = controller.update(to_scalar(r), to_scalar(lane.y));
-                Twist::new(u.linear.to_f32(), u.angular.to_f32())
-            };
             *on = !lane.diverged;
+            *m = lane.y;
+        }
+        controllers.update(r, &measurements, &active, &mut commands);
+        for (i, (y, command)) in scored.iter().zip(&commands).enumerate() {
             observe(
                 i,
                 &Sample {
@@ -394,6 +395,81 @@ fn lockstep<T: Scalar, P: Plant, S: Score, const L: usize>(
         }
     }
     lanes.map(Lane::finish)
+}
+
+/// The controllers of `L` lockstep lanes: `L` [`DualPid`]s updated one after the other,
+/// or a [`DualPidLanes`] updating them all at once. Either way lane `i`'s command is what
+/// its own controller alone would output.
+pub trait LaneControllers<const L: usize> {
+    /// [`DualPid::reset`] on every lane.
+    fn reset(&mut self);
+
+    /// One sample: `commands[i]` is lane `i`'s [`DualPid::update`] of `(setpoint,
+    /// measurements[i])` where `active[i]`, and 0 where not (a diverged lane, whose
+    /// controller state no longer matters: it is reset before its next episode).
+    fn update(
+        &mut self,
+        setpoint: Twist<f32>,
+        measurements: &[Twist<f32>; L],
+        active: &[bool; L],
+        commands: &mut [Twist<f32>; L],
+    );
+}
+
+impl<T: Scalar, const L: usize> LaneControllers<L> for [DualPid<T>; L] {
+    fn reset(&mut self) {
+        for controller in self.iter_mut() {
+            controller.reset();
+        }
+    }
+
+    #[inline]
+    fn update(
+        &mut self,
+        r: Twist<f32>,
+        measurements: &[Twist<f32>; L],
+        active: &[bool; L],
+        commands: &mut [Twist<f32>; L],
+    ) {
+        let lanes = self.iter_mut().zip(measurements).zip(active);
+        for (((controller, y), &on), command) in lanes.zip(commands) {
+            *command = if on {
+                let u = controller.update(to_scalar(r), to_scalar(*y));
+                Twist::new(u.linear.to_f32(), u.angular.to_f32())
+            } else {
+                Twist::new(0.0, 0.0)
+            };
+        }
+    }
+}
+
+impl<const L: usize> LaneControllers<L> for DualPidLanes<L> {
+    fn reset(&mut self) {
+        DualPidLanes::reset(self);
+    }
+
+    #[inline]
+    fn update(
+        &mut self,
+        r: Twist<f32>,
+        measurements: &[Twist<f32>; L],
+        active: &[bool; L],
+        commands: &mut [Twist<f32>; L],
+    ) {
+        let y = Twist::new(
+            measurements.map(|y| y.linear),
+            measurements.map(|y| y.angular),
+        );
+        let u = DualPidLanes::update(self, Twist::new([r.linear; L], [r.angular; L]), y);
+        let lanes = commands.iter_mut().zip(active).zip(u.linear).zip(u.angular);
+        for (((command, &on), linear), angular) in lanes {
+            *command = if on {
+                Twist::new(linear, angular)
+            } else {
+                Twist::new(0.0, 0.0)
+            };
+        }
+    }
 }
 
 /// Finite and within [`DIVERGENCE_LIMIT`] on both channels.

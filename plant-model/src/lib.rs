@@ -65,7 +65,7 @@ pub use conditions::{ConditionBounds, Conditions, Terrain};
 pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
     run_episode, run_episode_carry_over, run_episode_observed, run_episodes, run_episodes_ae,
-    EpisodeReport, Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
+    EpisodeReport, LaneControllers, Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
 };
 pub use error::PlantError;
 pub use fopdt::{Fopdt, FopdtParams};

@@ -11,7 +11,7 @@
 use crate::evaluation::episode::{ScalarKind, UNFIT};
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
-use pid_nostd::{DualPid, DualPidConfig, Scalar};
+use pid_nostd::{DualPid, DualPidConfig, DualPidLanes, Scalar};
 use plant_model::{AnyPlant, Plant, Route};
 use rayon::prelude::*;
 
@@ -71,7 +71,7 @@ fn on_scalar<const L: usize>(
 }
 
 /// The plant's concrete type, so that its step inlines into the lockstep loop.
-fn on_plant<T: Scalar, const L: usize>(
+fn on_plant<T: OnLanes, const L: usize>(
     plant: &AnyPlant,
     group: &[DualPidConfig<f32>],
     route: &Route,
@@ -86,7 +86,7 @@ fn on_plant<T: Scalar, const L: usize>(
 
 /// `group` (at most `L`) in `L` lanes; spare lanes repeat a valid controller and are
 /// dropped, as are the lanes of configurations that do not build.
-fn run<T: Scalar, P: Plant + Copy, const L: usize>(
+fn run<T: OnLanes, P: Plant + Copy, const L: usize>(
     plant: P,
     group: &[DualPidConfig<f32>],
     route: &Route,
@@ -101,7 +101,10 @@ fn run<T: Scalar, P: Plant + Copy, const L: usize>(
     let mut lanes = built.iter().map(|pid| pid.unwrap_or(spare));
     let mut controllers: [DualPid<T>; L] = core::array::from_fn(|_| lanes.next().unwrap_or(spare));
     let mut plants = [plant; L];
-    let scores = plant_model::run_episodes_ae(&mut controllers, &mut plants, route);
+    let scores = match T::lanes(&controllers) {
+        Some(mut lanes) => plant_model::run_episodes_ae(&mut lanes, &mut plants, route),
+        None => plant_model::run_episodes_ae(&mut controllers, &mut plants, route),
+    };
     built
         .iter()
         .zip(&scores)
@@ -113,6 +116,24 @@ fn run<T: Scalar, P: Plant + Copy, const L: usize>(
             None => unfit(),
         })
         .collect()
+}
+
+/// The controllers on vector lanes where the scalar type has them (`f32`), else `None`
+/// (one controller after the other).
+trait OnLanes: Scalar {
+    fn lanes<const L: usize>(pids: &[DualPid<Self>; L]) -> Option<DualPidLanes<L>>;
+}
+
+impl OnLanes for f32 {
+    fn lanes<const L: usize>(pids: &[DualPid<f32>; L]) -> Option<DualPidLanes<L>> {
+        DualPidLanes::from_lanes(pids)
+    }
+}
+
+impl OnLanes for I16F16 {
+    fn lanes<const L: usize>(_: &[DualPid<I16F16>; L]) -> Option<DualPidLanes<L>> {
+        None
+    }
 }
 
 fn unfit() -> Fitness {
