@@ -69,6 +69,7 @@ impl InputHistory {
         *self = Self::new();
     }
 
+    #[inline(always)]
     pub(crate) fn push(&mut self, u: f32) {
         self.newest = (self.newest + 1) % HISTORY_LEN;
         if let Some(slot) = self.buffer.get_mut(self.newest) {
@@ -78,6 +79,7 @@ impl InputHistory {
 
     /// The input pushed `samples` pushes before the newest (0: the newest); 0 beyond the
     /// history.
+    #[inline(always)]
     pub(crate) fn back(&self, samples: usize) -> f32 {
         if samples >= HISTORY_LEN {
             return 0.0;

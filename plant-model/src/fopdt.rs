@@ -88,7 +88,7 @@ impl Channel {
         })
     }
 
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, u: f32) -> f32 {
         self.history.push(u);
         let whole = self.history.back(self.dead_time.whole);
@@ -154,8 +154,29 @@ impl Plant for Fopdt {
         self.noise.reset();
     }
 
-    #[inline]
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
+        self.step_inline(command)
+    }
+
+    /// The lanes one after the other, each step inlined into the loop so that the lanes'
+    /// short recursions overlap (a call per lane and channel cost more than the step).
+    fn step_lanes<const L: usize>(
+        plants: &mut [Self; L],
+        commands: &[Twist<f32>; L],
+        active: &[bool; L],
+        out: &mut [Twist<f32>; L],
+    ) {
+        for (((plant, &command), &on), y) in plants.iter_mut().zip(commands).zip(active).zip(out) {
+            if on {
+                *y = plant.step_inline(command);
+            }
+        }
+    }
+}
+
+impl Fopdt {
+    #[inline(always)]
+    fn step_inline(&mut self, command: Twist<f32>) -> Twist<f32> {
         let y = Twist::new(
             self.linear.step(command.linear),
             self.angular.step(command.angular),
