@@ -8,7 +8,42 @@ use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
 use crate::verdict::Verdict;
 use plant_model::{Route, Sample};
+use std::fmt::Write as _;
 use std::path::Path;
+
+/// One CSV field formatted in place, with room for any `usize` and any `f32` in `{:?}`
+/// form (at most 20 and 15 bytes), so writing one of those cannot fail (longer text would
+/// be refused with `fmt::Error`, not cut).
+#[derive(Clone, Copy)]
+struct Field {
+    bytes: [u8; 32],
+    len: usize,
+}
+
+impl Default for Field {
+    fn default() -> Self {
+        Self {
+            bytes: [0; 32],
+            len: 0,
+        }
+    }
+}
+
+impl std::fmt::Write for Field {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        let room = self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?;
+        room.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+impl AsRef<[u8]> for Field {
+    fn as_ref(&self) -> &[u8] {
+        self.bytes.get(..self.len).unwrap_or_default()
+    }
+}
 
 /// The gains file of a run, with its verdict's warnings and notes in the header.
 pub fn gains_file(
@@ -130,17 +165,29 @@ pub fn write_outputs(
             .iter()
             .enumerate()
             .map(move |(ii, (genome, fit))| {
-                let mut row = vec![gi.to_string(), ii.to_string()];
-                row.extend(genome.0.iter().map(|v| format!("{:?}", *v as f32)));
-                row.extend(
-                    [
-                        fit.linear,
-                        fit.angular,
-                        gen.best_so_far.linear,
-                        gen.best_so_far.angular,
-                    ]
-                    .map(|v| format!("{v:?}")),
-                );
+                // Formatted into fields on the stack: a population of 2000 over 10
+                // generations is 240 000 numbers, and a String for each was a tenth of
+                // the run. The same text as `format!("{v:?}")`.
+                let g = genome.0.map(|v| v as f32);
+                let numbers = [
+                    g[0],
+                    g[1],
+                    g[2],
+                    g[3],
+                    g[4],
+                    g[5],
+                    fit.linear,
+                    fit.angular,
+                    gen.best_so_far.linear,
+                    gen.best_so_far.angular,
+                ];
+                let mut row = [Field::default(); 12];
+                let (index, values) = row.split_at_mut(2);
+                let _ = write!(index[0], "{gi}");
+                let _ = write!(index[1], "{ii}");
+                for (field, v) in values.iter_mut().zip(numbers) {
+                    let _ = write!(field, "{v:?}");
+                }
                 row
             })
     });
@@ -202,4 +249,34 @@ pub fn write_outputs(
 /// As [`atomic::write_atomic`].
 pub fn write_gains(path: &Path, file: &GainsFile) -> Result<(), OutputError> {
     atomic::write_text(path, &emit::Form::of(path).render(file))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// A field holds the same text as `format!`, for the longest numbers there are.
+    #[test]
+    fn a_field_holds_what_format_writes() {
+        let floats = [
+            -f32::MIN_POSITIVE,
+            -1.1754942e-38,
+            -3.4028235e38,
+            -1.0e-45,
+            f32::MAX,
+            0.1,
+            -0.0,
+            f32::NAN,
+        ];
+        for v in floats {
+            let mut field = Field::default();
+            write!(field, "{v:?}").unwrap();
+            assert_eq!(field.as_ref(), format!("{v:?}").as_bytes());
+        }
+        let mut field = Field::default();
+        write!(field, "{}", usize::MAX).unwrap();
+        assert_eq!(field.as_ref(), usize::MAX.to_string().as_bytes());
+        assert!(write!(field, "{}", "x".repeat(13)).is_err());
+    }
 }
