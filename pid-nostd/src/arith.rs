@@ -47,6 +47,20 @@ pub(crate) trait Arith: Copy + Debug {
     fn acc_ne(a: Self::Acc, b: Self::Acc) -> Self::Mask;
     fn acc_select(mask: Self::Mask, yes: Self::Acc, no: Self::Acc) -> Self::Acc;
 
+    /// `a && b`: on a scalar `b` is computed only if `a` holds (the firmware's code skips
+    /// the work, as a branch would); on lanes both are.
+    fn and_then(a: Self::Mask, b: impl FnOnce() -> Self::Mask) -> Self::Mask;
+    /// `a || b`, `b` computed only if needed on a scalar (see [`Arith::and_then`]).
+    fn or_else(a: Self::Mask, b: impl FnOnce() -> Self::Mask) -> Self::Mask;
+    /// `if mask { yes() } else { no() }`: on a scalar one side is computed, on lanes both.
+    fn select_with(mask: Self::Mask, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self)
+        -> Self;
+    /// [`Arith::select_with`] for the accumulator.
+    fn acc_select_with(
+        mask: Self::Mask,
+        yes: impl FnOnce() -> Self::Acc,
+        no: impl FnOnce() -> Self::Acc,
+    ) -> Self::Acc;
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn mask_select(mask: Self::Mask, yes: Self::Mask, no: Self::Mask) -> Self::Mask;
@@ -154,6 +168,34 @@ impl<T: Scalar> Arith for T {
             yes
         } else {
             no
+        }
+    }
+    #[inline(always)]
+    fn and_then(a: bool, b: impl FnOnce() -> bool) -> bool {
+        a && b()
+    }
+    #[inline(always)]
+    fn or_else(a: bool, b: impl FnOnce() -> bool) -> bool {
+        a || b()
+    }
+    #[inline(always)]
+    fn select_with(mask: bool, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
+        if mask {
+            yes()
+        } else {
+            no()
+        }
+    }
+    #[inline(always)]
+    fn acc_select_with(
+        mask: bool,
+        yes: impl FnOnce() -> T::Accumulator,
+        no: impl FnOnce() -> T::Accumulator,
+    ) -> T::Accumulator {
+        if mask {
+            yes()
+        } else {
+            no()
         }
     }
     #[inline(always)]
@@ -319,6 +361,26 @@ impl<const L: usize> Arith for F32Lanes<L> {
     #[inline(always)]
     fn acc_select(mask: [u32; L], yes: Self, no: Self) -> Self {
         Self::select(mask, yes, no)
+    }
+    #[inline(always)]
+    fn and_then(a: [u32; L], b: impl FnOnce() -> [u32; L]) -> [u32; L] {
+        Self::and(a, b())
+    }
+    #[inline(always)]
+    fn or_else(a: [u32; L], b: impl FnOnce() -> [u32; L]) -> [u32; L] {
+        Self::or(a, b())
+    }
+    #[inline(always)]
+    fn select_with(mask: [u32; L], yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
+        Self::select(mask, yes(), no())
+    }
+    #[inline(always)]
+    fn acc_select_with(
+        mask: [u32; L],
+        yes: impl FnOnce() -> Self,
+        no: impl FnOnce() -> Self,
+    ) -> Self {
+        Self::select(mask, yes(), no())
     }
     #[inline(always)]
     fn and(a: [u32; L], b: [u32; L]) -> [u32; L] {

@@ -59,7 +59,7 @@ impl<A: Arith> State<A> {
     /// See [`Pid::update`](crate::Pid::update).
     #[inline(always)]
     pub(crate) fn update(&mut self, setpoint: A, measurement: A) -> A {
-        let finite_inputs = A::and(setpoint.finite_mask(), measurement.finite_mask());
+        let finite_inputs = A::and_then(setpoint.finite_mask(), || measurement.finite_mask());
         if !A::any(finite_inputs) {
             return self.last_output;
         }
@@ -84,37 +84,38 @@ impl<A: Arith> State<A> {
             Windup::None => A::acc_add(self.integral, step),
             Windup::Conditional => {
                 // Freeze only the steps that push further into the limit that is active.
-                let pushes_up = A::and(unlimited.gt_mask(hi), A::acc_gt(step, zero));
-                let pushes_down = A::and(unlimited.lt_mask(lo), A::acc_lt(step, zero));
-                A::acc_select(
-                    A::or(pushes_up, pushes_down),
-                    self.integral,
-                    A::acc_add(self.integral, step),
-                )
+                let pushes_up = A::and_then(unlimited.gt_mask(hi), || A::acc_gt(step, zero));
+                let pushes = A::or_else(pushes_up, || {
+                    A::and_then(unlimited.lt_mask(lo), || A::acc_lt(step, zero))
+                });
+                A::acc_select_with(pushes, || self.integral, || A::acc_add(self.integral, step))
             }
             // `u − v` is taken in the integral's own terms, `clamp(I, lo − rest, hi − rest) − I`
             // (equal in exact arithmetic), so the integral does not wait for the output.
             // Without integral action (ki = 0) there is nothing to wind up, and tracking
             // would only leave a P or PD controller with a lasting bias: no tracking then.
-            Windup::BackCalculation => {
-                let tracked = integral_term.limited(lo.minus(rest), hi.minus(rest));
-                let excess = tracked.minus(integral_term);
-                let tracking = A::acc_add(
-                    A::acc_add(self.integral, step),
-                    c.tracking_gain.mul_acc(excess),
-                );
-                A::acc_select(A::acc_ne(c.bi, zero), tracking, self.integral)
-            }
+            Windup::BackCalculation => A::acc_select_with(
+                A::acc_ne(c.bi, zero),
+                || {
+                    let tracked = integral_term.limited(lo.minus(rest), hi.minus(rest));
+                    let excess = tracked.minus(integral_term);
+                    A::acc_add(
+                        A::acc_add(self.integral, step),
+                        c.tracking_gain.mul_acc(excess),
+                    )
+                },
+                || self.integral,
+            ),
         };
         let integral = clamp_acc::<A>(integral, c.integral_min, c.integral_max);
 
-        let ok = A::and(
-            finite_inputs,
-            A::and(
-                A::and(unlimited.finite_mask(), derivative.finite_mask()),
-                A::from_acc(integral).finite_mask(),
-            ),
-        );
+        let ok = A::and_then(finite_inputs, || {
+            A::and_then(unlimited.finite_mask(), || {
+                A::and_then(derivative.finite_mask(), || {
+                    A::from_acc(integral).finite_mask()
+                })
+            })
+        });
         let saturated = output.ne_mask(unlimited);
         if A::all(ok) {
             self.integral_used = integral_term;
@@ -152,10 +153,15 @@ impl<A: Arith> State<A> {
             DerivativeOn::Measurement => measurement.negated(),
             DerivativeOn::Error => setpoint.minus(measurement),
         };
-        let filtered =
-            c.ad.times(self.derivative)
-                .plus(c.bd.times(d_input.minus(self.previous_d_input)));
-        (A::select(self.has_previous, filtered, A::ZERO), d_input)
+        let derivative = A::select_with(
+            self.has_previous,
+            || {
+                c.ad.times(self.derivative)
+                    .plus(c.bd.times(d_input.minus(self.previous_d_input)))
+            },
+            || A::ZERO,
+        );
+        (derivative, d_input)
     }
 
     /// The range this sample's output may take: the output limits and, if configured,
