@@ -28,8 +28,6 @@ pub(crate) trait Arith: Copy + Debug {
     fn gt_mask(self, rhs: Self) -> Self::Mask;
     fn lt_mask(self, rhs: Self) -> Self::Mask;
     fn ne_mask(self, rhs: Self) -> Self::Mask;
-    /// `if mask { yes } else { no }`.
-    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
     /// [`Scalar::min_of`].
     fn lane_min(self, other: Self) -> Self;
     /// [`Scalar::max_of`].
@@ -45,7 +43,6 @@ pub(crate) trait Arith: Copy + Debug {
     fn acc_gt(a: Self::Acc, b: Self::Acc) -> Self::Mask;
     fn acc_lt(a: Self::Acc, b: Self::Acc) -> Self::Mask;
     fn acc_ne(a: Self::Acc, b: Self::Acc) -> Self::Mask;
-    fn acc_select(mask: Self::Mask, yes: Self::Acc, no: Self::Acc) -> Self::Acc;
 
     /// `a && b`: on a scalar `b` is computed only if `a` holds (the firmware's code skips
     /// the work, as a branch would); on lanes both are.
@@ -61,8 +58,6 @@ pub(crate) trait Arith: Copy + Debug {
         yes: impl FnOnce() -> Self::Acc,
         no: impl FnOnce() -> Self::Acc,
     ) -> Self::Acc;
-    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
-    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn mask_select(mask: Self::Mask, yes: Self::Mask, no: Self::Mask) -> Self::Mask;
     /// Every lane set (the one value, for a scalar).
     fn all(mask: Self::Mask) -> bool;
@@ -111,14 +106,6 @@ impl<T: Scalar> Arith for T {
         self != rhs
     }
     #[inline(always)]
-    fn select(mask: bool, yes: Self, no: Self) -> Self {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-    #[inline(always)]
     fn lane_min(self, other: Self) -> Self {
         Scalar::min_of(self, other)
     }
@@ -163,14 +150,6 @@ impl<T: Scalar> Arith for T {
         a != b
     }
     #[inline(always)]
-    fn acc_select(mask: bool, yes: T::Accumulator, no: T::Accumulator) -> T::Accumulator {
-        if mask {
-            yes
-        } else {
-            no
-        }
-    }
-    #[inline(always)]
     fn and_then(a: bool, b: impl FnOnce() -> bool) -> bool {
         a && b()
     }
@@ -197,14 +176,6 @@ impl<T: Scalar> Arith for T {
         } else {
             no()
         }
-    }
-    #[inline(always)]
-    fn and(a: bool, b: bool) -> bool {
-        a && b
-    }
-    #[inline(always)]
-    fn or(a: bool, b: bool) -> bool {
-        a || b
     }
     #[inline(always)]
     fn mask_select(mask: bool, yes: bool, no: bool) -> bool {
@@ -244,6 +215,16 @@ impl<const L: usize> F32Lanes<L> {
         let mut out = self.0;
         for (o, b) in out.iter_mut().zip(rhs.0) {
             *o = f(*o, b);
+        }
+        Self(out)
+    }
+
+    /// Lane by lane `yes` where `mask` is set, else `no`: a blend of their bits.
+    #[inline(always)]
+    fn select(mask: [u32; L], yes: Self, no: Self) -> Self {
+        let mut out = no.0;
+        for ((o, m), y) in out.iter_mut().zip(mask).zip(yes.0) {
+            *o = f32::from_bits((y.to_bits() & m) | (o.to_bits() & !m));
         }
         Self(out)
     }
@@ -307,14 +288,6 @@ impl<const L: usize> Arith for F32Lanes<L> {
         self.test(rhs, |a, b| a != b)
     }
     #[inline(always)]
-    fn select(mask: [u32; L], yes: Self, no: Self) -> Self {
-        let mut out = no.0;
-        for ((o, m), y) in out.iter_mut().zip(mask).zip(yes.0) {
-            *o = f32::from_bits((y.to_bits() & m) | (o.to_bits() & !m));
-        }
-        Self(out)
-    }
-    #[inline(always)]
     fn lane_min(self, other: Self) -> Self {
         Self::select(other.lt_mask(self), other, self)
     }
@@ -359,16 +332,12 @@ impl<const L: usize> Arith for F32Lanes<L> {
         a.ne_mask(b)
     }
     #[inline(always)]
-    fn acc_select(mask: [u32; L], yes: Self, no: Self) -> Self {
-        Self::select(mask, yes, no)
-    }
-    #[inline(always)]
     fn and_then(a: [u32; L], b: impl FnOnce() -> [u32; L]) -> [u32; L] {
-        Self::and(a, b())
+        masks(a, b(), |a, b| a & b)
     }
     #[inline(always)]
     fn or_else(a: [u32; L], b: impl FnOnce() -> [u32; L]) -> [u32; L] {
-        Self::or(a, b())
+        masks(a, b(), |a, b| a | b)
     }
     #[inline(always)]
     fn select_with(mask: [u32; L], yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
@@ -381,14 +350,6 @@ impl<const L: usize> Arith for F32Lanes<L> {
         no: impl FnOnce() -> Self,
     ) -> Self {
         Self::select(mask, yes(), no())
-    }
-    #[inline(always)]
-    fn and(a: [u32; L], b: [u32; L]) -> [u32; L] {
-        masks(a, b, |a, b| a & b)
-    }
-    #[inline(always)]
-    fn or(a: [u32; L], b: [u32; L]) -> [u32; L] {
-        masks(a, b, |a, b| a | b)
     }
     #[inline(always)]
     fn mask_select(mask: [u32; L], yes: [u32; L], no: [u32; L]) -> [u32; L] {

@@ -132,16 +132,18 @@ impl<A: Arith> State<A> {
         if !A::any(ok) {
             return self.last_output;
         }
-        // Some lanes only (never on a scalar): the others keep their state.
-        self.integral_used = A::select(ok, integral_term, self.integral_used);
-        self.integral = A::acc_select(ok, integral, self.integral);
-        self.derivative = A::select(ok, derivative, self.derivative);
-        self.previous_d_input = A::select(ok, d_input, self.previous_d_input);
-        self.has_previous = A::or(self.has_previous, ok);
-        self.proportional_input = A::select(ok, proportional_input, self.proportional_input);
-        self.feed_forward_term = A::select(ok, ff, self.feed_forward_term);
+        // Some lanes only (never on a scalar: all or nothing, above): the others keep their
+        // state.
+        let keep = |new: A, old: A| A::select_with(ok, || new, || old);
+        self.integral_used = keep(integral_term, self.integral_used);
+        self.integral = A::acc_select_with(ok, || integral, || self.integral);
+        self.derivative = keep(derivative, self.derivative);
+        self.previous_d_input = keep(d_input, self.previous_d_input);
+        self.has_previous = A::or_else(self.has_previous, || ok);
+        self.proportional_input = keep(proportional_input, self.proportional_input);
+        self.feed_forward_term = keep(ff, self.feed_forward_term);
         self.saturated = A::mask_select(ok, saturated, self.saturated);
-        self.last_output = A::select(ok, output, self.last_output);
+        self.last_output = keep(output, self.last_output);
         self.last_output
     }
 
@@ -202,6 +204,6 @@ impl<A: Arith> State<A> {
 #[inline(always)]
 pub(crate) fn clamp_acc<A: Arith>(value: A::Acc, lo: A, hi: A) -> A::Acc {
     let (lo, hi) = (lo.to_acc(), hi.to_acc());
-    let raised = A::acc_select(A::acc_gt(lo, value), lo, value);
-    A::acc_select(A::acc_lt(hi, raised), hi, raised)
+    let raised = A::acc_select_with(A::acc_gt(lo, value), || lo, || value);
+    A::acc_select_with(A::acc_lt(hi, raised), || hi, || raised)
 }
