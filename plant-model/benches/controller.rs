@@ -28,7 +28,10 @@ fn measurements() -> Vec<f32> {
         .collect()
 }
 
-fn setups() -> [(&'static str, fn(Gains<f32>) -> PidConfig<f32>, Gains<f32>); 2] {
+/// A setup's name, its loop (with gains in), and gains typical of a tuned run.
+type Setup = (&'static str, fn(Gains<f32>) -> PidConfig<f32>, Gains<f32>);
+
+fn setups() -> [Setup; 2] {
     [
         ("textbook", textbook_loop, Gains::new(0.8, 0.05, 0.004)),
         ("husky", husky_loop, Gains::new(1.5, 6.0, 0.01)),

@@ -14,19 +14,10 @@ use std::path::Path;
 /// One CSV field formatted in place, with room for any `usize` and any `f32` in `{:?}`
 /// form (at most 20 and 15 bytes), so writing one of those cannot fail (longer text would
 /// be refused with `fmt::Error`, not cut).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct Field {
     bytes: [u8; 32],
     len: usize,
-}
-
-impl Default for Field {
-    fn default() -> Self {
-        Self {
-            bytes: [0; 32],
-            len: 0,
-        }
-    }
 }
 
 impl std::fmt::Write for Field {
@@ -168,23 +159,17 @@ pub fn write_outputs(
                 // Formatted into fields on the stack: a population of 2000 over 10
                 // generations is 240 000 numbers, and a String for each was a tenth of
                 // the run. The same text as `format!("{v:?}")`.
-                let g = genome.0.map(|v| v as f32);
-                let numbers = [
-                    g[0],
-                    g[1],
-                    g[2],
-                    g[3],
-                    g[4],
-                    g[5],
+                let scores = [
                     fit.linear,
                     fit.angular,
                     gen.best_so_far.linear,
                     gen.best_so_far.angular,
                 ];
+                let numbers = genome.0.iter().map(|&v| v as f32).chain(scores);
                 let mut row = [Field::default(); 12];
-                let (index, values) = row.split_at_mut(2);
-                let _ = write!(index[0], "{gi}");
-                let _ = write!(index[1], "{ii}");
+                let [generation, individual, values @ ..] = &mut row;
+                let _ = write!(generation, "{gi}");
+                let _ = write!(individual, "{ii}");
                 for (field, v) in values.iter_mut().zip(numbers) {
                     let _ = write!(field, "{v:?}");
                 }
