@@ -224,7 +224,8 @@ impl<const L: usize> F32Lanes<L> {
     fn select(mask: [u32; L], yes: Self, no: Self) -> Self {
         let mut out = no.0;
         for ((o, m), y) in out.iter_mut().zip(mask).zip(yes.0) {
-            *o = f32::from_bits((y.to_bits() & m) | (o.to_bits() & !m));
+            // `no` with the bits where it differs from `yes` flipped in the set lanes.
+            *o = f32::from_bits(o.to_bits() ^ ((o.to_bits() ^ y.to_bits()) & m));
         }
         Self(out)
     }
@@ -355,7 +356,7 @@ impl<const L: usize> Arith for F32Lanes<L> {
     fn mask_select(mask: [u32; L], yes: [u32; L], no: [u32; L]) -> [u32; L] {
         let mut out = no;
         for ((o, m), y) in out.iter_mut().zip(mask).zip(yes) {
-            *o = (y & m) | (*o & !m);
+            *o ^= (*o ^ y) & m;
         }
         out
     }
