@@ -104,6 +104,17 @@ impl<const L: usize> PidLanes<L> {
     pub fn last_outputs(&self) -> [f32; L] {
         self.state.last_output.0
     }
+
+    /// [`Pid::integral`] of every lane: the integral term the next update starts from.
+    pub fn integrals(&self) -> [f32; L] {
+        self.state.integral.0
+    }
+
+    /// [`Terms::saturated`](crate::Terms::saturated) of every lane: the last output was
+    /// limited.
+    pub fn saturated(&self) -> [bool; L] {
+        self.state.saturated.map(|m| m != 0)
+    }
 }
 
 /// `L` [`DualPid<f32>`] controllers updated together: a [`PidLanes`] per channel.

@@ -37,6 +37,8 @@
 //!   point, [`Scalar::checked_from_f32`] and [`Pid::update_or_hold`] keep a missing
 //!   measurement apart from 0;
 //! - [`sample_time`] refuses a period the scalar type would hold more than 0.1 % off.
+//! - [`PidLanes`] and [`DualPidLanes`]: `L` `f32` controllers updated at once by the same
+//!   update code (for a host scoring a population), each lane bit for bit its own [`Pid`].
 //!
 //! It runs on `f32`, `f64` and, with the `fixed` feature, on saturating fixed point
 //! ([`fixed::types::I16F16`](https://docs.rs/fixed) and others, see [`Scalar`]).

@@ -71,6 +71,68 @@ fn bits(x: [f32; L]) -> [u32; L] {
     x.map(f32::to_bits)
 }
 
+/// What can be read of every lane's state is its scalar controller's, bit for bit.
+fn same_state(lanes: &PidLanes<L>, alone: &[Pid<f32>; L]) -> Result<(), TestCaseError> {
+    prop_assert_eq!(
+        bits(lanes.last_outputs()),
+        bits(alone.map(|p| p.last_output()))
+    );
+    prop_assert_eq!(bits(lanes.integrals()), bits(alone.map(|p| p.integral())));
+    prop_assert_eq!(lanes.saturated(), alone.map(|p| p.terms().saturated));
+    Ok(())
+}
+
+/// A value exact in binary, ±0 included.
+fn exact() -> impl Strategy<Value = f32> + Clone {
+    prop::sample::select(vec![-2.0f32, -1.0, -0.5, -0.0, 0.0, 0.5, 1.0, 2.0])
+}
+
+fn exact_sample() -> impl Strategy<Value = Sample> {
+    (
+        prop::array::uniform8(exact()),
+        prop::array::uniform8(exact()),
+    )
+}
+
+/// Configurations whose coefficients are exact (h = 0.25 s, so `ki·h`, `kd/h`, `h/Tt`
+/// and `rate·h` are whole or half units), limits of whole units or 0, options shared.
+fn exact_population() -> impl Strategy<Value = [Spec; L]> {
+    let limits = prop::sample::select(vec![(-1.0f32, 1.0), (0.0, 1.0), (-1.0, 0.0), (-2.0, 2.0)]);
+    let one = (
+        prop::sample::select(vec![0.0f32, 0.5, 1.0, 2.0]),
+        prop::sample::select(vec![0.0f32, 1.0, 2.0, 4.0]),
+        prop::sample::select(vec![0.0f32, 0.25]),
+        limits.clone(),
+        limits,
+        prop::sample::select(vec![1.0f32, 0.5]),
+        prop::sample::select(vec![0.0f32, 0.5]),
+        prop::sample::select(vec![2.0f32, 4.0]),
+    );
+    let shared = (
+        0u8..3,
+        any::<bool>(),
+        any::<bool>(),
+        prop::sample::select(vec![0.25f32, 0.5]),
+    );
+    (shared, prop::array::uniform8(one)).prop_map(|((windup, on_error, rated, tt), lanes)| {
+        lanes.map(|(kp, ki, kd, output, integral, weight, ff, rate)| Spec {
+            kp,
+            ki,
+            kd,
+            sample_time_s: 0.25,
+            output,
+            integral,
+            windup,
+            tracking_time_s: tt,
+            derivative_on_error: on_error,
+            filter_s: 0.0,
+            setpoint_weight: weight,
+            feed_forward: ff,
+            rate: rated.then_some(rate),
+        })
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 
@@ -91,7 +153,24 @@ proptest! {
             let want: [f32; L] = core::array::from_fn(|i| alone[i].update(r[i], y[i]));
             let got = lanes.update(*r, *y);
             prop_assert_eq!(bits(got), bits(want), "sample {}", k);
-            prop_assert_eq!(bits(lanes.last_outputs()), bits(want));
+            same_state(&lanes, &alone)?;
+        }
+    }
+
+    /// Values that are exact in binary (gains, limits, a sample time of 0.25 s, inputs
+    /// of whole and half units), so that outputs land exactly on their limits and on ±0:
+    /// where `>` and `>=` (or a +0 and a −0) part ways, lanes still match bit for bit.
+    #[test]
+    fn lanes_equal_scalar_controllers_on_exact_values(
+        specs in exact_population(),
+        samples in prop::collection::vec(exact_sample(), 1..60),
+    ) {
+        let mut alone = scalars(&specs);
+        let mut lanes = PidLanes::from_lanes(&alone).expect("shared options");
+        for (k, (r, y)) in samples.iter().enumerate() {
+            let want: [f32; L] = core::array::from_fn(|i| alone[i].update(r[i], y[i]));
+            prop_assert_eq!(bits(lanes.update(*r, *y)), bits(want), "sample {}", k);
+            same_state(&lanes, &alone)?;
         }
     }
 
@@ -109,9 +188,11 @@ proptest! {
             }
         }
         let mut lanes = PidLanes::from_lanes(&alone).expect("shared options");
+        same_state(&lanes, &alone)?;
         for (r, y) in &after {
             let want: [f32; L] = core::array::from_fn(|i| alone[i].update(r[i], y[i]));
             prop_assert_eq!(bits(lanes.update(*r, *y)), bits(want));
+            same_state(&lanes, &alone)?;
         }
     }
 }
