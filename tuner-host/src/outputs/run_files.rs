@@ -11,13 +11,22 @@ use plant_model::{Route, Sample};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One CSV field formatted in place, with room for any `usize` and any `f32` in `{:?}`
-/// form (at most 20 and 15 bytes), so writing one of those cannot fail (longer text would
-/// be refused with `fmt::Error`, not cut).
-#[derive(Clone, Copy, Default)]
+/// One CSV field formatted in place, with room for any `usize`, any `f32` in `{:?}` form
+/// and any `f32` in `{:.2}` form (at most 20, 15 and 43 bytes), so writing one of those
+/// cannot fail (longer text would be refused with `fmt::Error`, not cut).
+#[derive(Clone, Copy)]
 struct Field {
-    bytes: [u8; 32],
+    bytes: [u8; 48],
     len: usize,
+}
+
+impl Default for Field {
+    fn default() -> Self {
+        Self {
+            bytes: [0; 48],
+            len: 0,
+        }
+    }
 }
 
 impl std::fmt::Write for Field {
@@ -93,9 +102,13 @@ pub fn write_step_csv(path: &Path, samples: &[Sample]) -> Result<(), OutputError
                 s.measurement.angular,
                 s.command.angular,
             ];
-            std::iter::once(format!("{:.2}", s.t_s))
-                .chain(signals.map(|v| format!("{v:?}")))
-                .collect::<Vec<_>>()
+            let mut row = [Field::default(); 7];
+            let [t, values @ ..] = &mut row;
+            let _ = write!(t, "{:.2}", s.t_s);
+            for (field, v) in values.iter_mut().zip(signals) {
+                let _ = write!(field, "{v:?}");
+            }
+            row
         }),
     )
 }
@@ -259,9 +272,14 @@ mod tests {
             write!(field, "{v:?}").unwrap();
             assert_eq!(field.as_ref(), format!("{v:?}").as_bytes());
         }
+        for v in [-f32::MAX, 5.98, -0.0] {
+            let mut field = Field::default();
+            write!(field, "{v:.2}").unwrap();
+            assert_eq!(field.as_ref(), format!("{v:.2}").as_bytes());
+        }
         let mut field = Field::default();
         write!(field, "{}", usize::MAX).unwrap();
         assert_eq!(field.as_ref(), usize::MAX.to_string().as_bytes());
-        assert!(write!(field, "{}", "x".repeat(13)).is_err());
+        assert!(write!(field, "{}", "x".repeat(29)).is_err());
     }
 }
