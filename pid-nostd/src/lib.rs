@@ -37,6 +37,8 @@
 //!   point, [`Scalar::checked_from_f32`] and [`Pid::update_or_hold`] keep a missing
 //!   measurement apart from 0;
 //! - [`sample_time`] refuses a period the scalar type would hold more than 0.1 % off.
+//! - [`PidLanes`] and [`DualPidLanes`]: `L` `f32` controllers updated at once by the same
+//!   update code (for a host scoring a population), each lane bit for bit its own [`Pid`].
 //!
 //! It runs on `f32`, `f64` and, with the `fixed` feature, on saturating fixed point
 //! ([`fixed::types::I16F16`](https://docs.rs/fixed) and others, see [`Scalar`]).
@@ -50,15 +52,19 @@
 #![deny(missing_docs)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
+mod arith;
 mod coefficients;
 mod config;
 mod dual;
+mod lanes;
 mod pid;
 mod sample_time;
 pub mod scalar;
+mod update;
 
 pub use config::{AntiWindup, ConfigError, DerivativeOn, Gains, PidConfig, MAX_COEFFICIENT_ERROR};
 pub use dual::{DualPid, DualPidConfig, Twist};
+pub use lanes::{DualPidLanes, PidLanes};
 pub use pid::{Pid, Terms};
 pub use sample_time::{sample_time, InexactSampleTime, MAX_SAMPLE_TIME_ERROR};
 pub use scalar::Scalar;

@@ -1,6 +1,6 @@
 //! Many genomes at once: the from-rest evaluations of a batch run [`LANES`] at a time in
-//! lockstep ([`plant_model::run_episodes`]), each lane bit for bit the episode it would be
-//! alone, so the processor overlaps the lanes' independent chains of arithmetic (a lone
+//! lockstep ([`plant_model::run_episodes_ae`]: scored by their AE alone, the only metric a
+//! search reads), each lane bit for bit the episode it would be alone, so the processor overlaps the lanes' independent chains of arithmetic (a lone
 //! closed loop is one long dependency chain: latency-bound).
 //!
 //! Threads: the batch is cut into one contiguous part per thread of the current rayon pool
@@ -8,10 +8,10 @@
 //! 20 genomes (two parts of 10: 8 + 2 lanes each). The grouping changes only the speed:
 //! no lane sees another, so the results are the same bytes for any thread count.
 
-use crate::evaluation::episode::{fitness_of, ScalarKind, UNFIT};
+use crate::evaluation::episode::{ScalarKind, UNFIT};
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
-use pid_nostd::{DualPid, DualPidConfig, Scalar};
+use pid_nostd::{DualPid, DualPidConfig, DualPidLanes, Scalar};
 use plant_model::{AnyPlant, Plant, Route};
 use rayon::prelude::*;
 
@@ -71,7 +71,7 @@ fn on_scalar<const L: usize>(
 }
 
 /// The plant's concrete type, so that its step inlines into the lockstep loop.
-fn on_plant<T: Scalar, const L: usize>(
+fn on_plant<T: OnLanes, const L: usize>(
     plant: &AnyPlant,
     group: &[DualPidConfig<f32>],
     route: &Route,
@@ -86,7 +86,7 @@ fn on_plant<T: Scalar, const L: usize>(
 
 /// `group` (at most `L`) in `L` lanes; spare lanes repeat a valid controller and are
 /// dropped, as are the lanes of configurations that do not build.
-fn run<T: Scalar, P: Plant + Copy, const L: usize>(
+fn run<T: OnLanes, P: Plant + Copy, const L: usize>(
     plant: P,
     group: &[DualPidConfig<f32>],
     route: &Route,
@@ -101,15 +101,39 @@ fn run<T: Scalar, P: Plant + Copy, const L: usize>(
     let mut lanes = built.iter().map(|pid| pid.unwrap_or(spare));
     let mut controllers: [DualPid<T>; L] = core::array::from_fn(|_| lanes.next().unwrap_or(spare));
     let mut plants = [plant; L];
-    let reports = plant_model::run_episodes(&mut controllers, &mut plants, route);
+    let scores = match T::lanes(&controllers) {
+        Some(mut lanes) => plant_model::run_episodes_ae(&mut lanes, &mut plants, route),
+        None => plant_model::run_episodes_ae(&mut controllers, &mut plants, route),
+    };
     built
         .iter()
-        .zip(&reports)
-        .map(|(pid, report)| match pid {
-            Some(_) => fitness_of(report),
+        .zip(&scores)
+        .map(|(pid, ae)| match pid {
+            Some(_) => Fitness {
+                linear: ae.reported_linear(),
+                angular: ae.reported_angular(),
+            },
             None => unfit(),
         })
         .collect()
+}
+
+/// The controllers on vector lanes where the scalar type has them (`f32`), else `None`
+/// (one controller after the other).
+trait OnLanes: Scalar {
+    fn lanes<const L: usize>(pids: &[DualPid<Self>; L]) -> Option<DualPidLanes<L>>;
+}
+
+impl OnLanes for f32 {
+    fn lanes<const L: usize>(pids: &[DualPid<f32>; L]) -> Option<DualPidLanes<L>> {
+        DualPidLanes::from_lanes(pids)
+    }
+}
+
+impl OnLanes for I16F16 {
+    fn lanes<const L: usize>(_: &[DualPid<I16F16>; L]) -> Option<DualPidLanes<L>> {
+        None
+    }
 }
 
 fn unfit() -> Fitness {
