@@ -7,6 +7,7 @@ mod common;
 mod accumulator_rounding;
 mod config_errors;
 mod fixed_integrator;
+mod lanes;
 mod missing_and_rates;
 mod properties_f32;
 mod properties_fixed;

@@ -5,6 +5,7 @@
 mod closed_form;
 mod conditions;
 mod husky;
+mod lanes;
 mod linear_presets;
 mod metrics;
 mod noise_and_variants;

@@ -5,9 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
-mod common;
-
-use common::Spec;
+use crate::common::{self, Spec};
 use pid_nostd::{DualPid, DualPidConfig, DualPidLanes, Pid, PidLanes, Twist};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
