@@ -29,27 +29,39 @@ cargo +nightly fuzz build "${flags[@]}"
 [ "$build_only" = 1 ] && exit 0
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  mapfile -t targets < <(cargo +nightly fuzz list)
+  # Not a process substitution: a failing `fuzz list` must fail the run, not fuzz nothing.
+  list=$(cargo +nightly fuzz list)
+  mapfile -t targets <<<"$list"
+fi
+if [ ${#targets[@]} -eq 0 ] || [ -z "${targets[0]}" ]; then
+  echo "fuzz/run.sh: no fuzz target to run" >&2
+  exit 1
 fi
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 
 # One target: its libFuzzer log in the scratch folder, its summary (or its crash) printed
-# when it ends, so parallel targets do not interleave their lines.
+# in one piece when it ends, so targets run side by side do not interleave their lines.
 fuzz_one() {
-  local t=$1 log="$scratch/$1.log"
+  local t=$1 log="$scratch/$1.log" report="$scratch/$1.report"
   mkdir -p "$scratch/$t"
   if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch/$t" "corpus/$t" -- \
     -max_total_time="$secs" -print_final_stats=1 >"$log" 2>&1; then
-    echo "+ fuzz $t for ${secs}s: FAILED"
-    # The panic and libFuzzer's summary, not the failing input's multi-kilobyte dump.
-    sed -n '/Output of `std::fmt::Debug`/q;p' "$log" | grep -vE '^ +(at |[0-9]+: )' |
-      tail -n 30 | cut -c1-300
-    echo "fuzz target $t failed: its input is in fuzz/artifacts/$t/" >&2
+    {
+      echo "+ fuzz $t for ${secs}s: FAILED"
+      # The panic and libFuzzer's summary, not the failing input's multi-kilobyte dump.
+      sed -n '/Output of `std::fmt::Debug`/q;p' "$log" | grep -vE '^ +(at |[0-9]+: )' |
+        tail -n 30 | cut -c1-300 || true
+      echo "fuzz target $t failed: its input is in fuzz/artifacts/$t/"
+    } >"$report"
+    cat "$report" >&2
     return 1
   fi
-  echo "+ fuzz $t for ${secs}s: ok"
-  grep -E '^(Done [0-9]+ runs|stat::number_of_executed_units|stat::peak_rss_mb)' "$log" || true
+  {
+    echo "+ fuzz $t for ${secs}s: ok"
+    grep -E '^(Done [0-9]+ runs|stat::number_of_executed_units|stat::new_units_added|stat::peak_rss_mb)' "$log" || true
+  } >"$report"
+  cat "$report"
 }
 
 failed=0

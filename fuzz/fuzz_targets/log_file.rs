@@ -51,11 +51,16 @@ fuzz_target!(|data: &[u8]| {
             .all(|v| v.is_finite()));
         assert!(channel.command.iter().any(|&u| u != channel.command[0]));
     }
-    for pair in log.t_s.windows(2) {
-        let dt = pair[1] - pair[0];
-        assert!(
-            (dt - SAMPLE_TIME_S).abs() < 1e-9,
-            "not on the grid: {pair:?}"
+    // The grid as `Log` documents it, `t_s[k] = t_s[0] + k · 0.02` in f64: exact, not
+    // within a tolerance of the spacing, which at epoch times (~1.7·10⁹ s, an f64 step
+    // of 2.4·10⁻⁷ s) no f64 grid can hold (found by the 30-minute run: this assertion's
+    // former 10⁻⁹ tolerance on successive differences, not the reader, was wrong).
+    let t0 = log.t_s[0];
+    for (k, &t) in log.t_s.iter().enumerate() {
+        assert_eq!(
+            t,
+            t0 + k as f64 * SAMPLE_TIME_S,
+            "sample {k} not on the grid"
         );
     }
 });

@@ -21,8 +21,8 @@ use pid_nostd::fixed::types::{I16F16, I32F32};
 mod ffi;
 
 use pid_nostd::{
-    AntiWindup, ConfigError, DerivativeOn, DualPid, DualPidConfig, Gains, Pid, PidConfig, Scalar,
-    Terms, Twist,
+    AntiWindup, ConfigError, DerivativeOn, DualPid, DualPidConfig, DualPidLanes, Gains, Pid,
+    PidConfig, PidLanes, Scalar, Terms, Twist,
 };
 
 #[panic_handler]
@@ -308,6 +308,54 @@ check!(
     scalar_i32f32
 );
 
+/// The lanes (`PidLanes`, `DualPidLanes`: the tuner's population, one controller per
+/// lane), four lanes of `f32` controllers built from the same inputs as the scalar ones.
+#[inline(never)]
+#[no_mangle]
+fn lanes_update_f32(
+    lanes: &mut DualPidLanes<4>,
+    r: Twist<[f32; 4]>,
+    y: Twist<[f32; 4]>,
+) -> Twist<[f32; 4]> {
+    lanes.update(r, y)
+}
+
+fn exercise_lanes(base: usize) {
+    let one = |k: usize| {
+        let config = DualPidConfig {
+            linear: config::<f32>(base),
+            angular: config::<f32>(base + 7),
+        };
+        // The gains differ per lane, the options are shared (what from_lanes asks).
+        let mut config = config;
+        config.linear.gains.kp = f32::input(base + 60 + k);
+        DualPid::new(config)
+    };
+    let (Ok(a), Ok(b), Ok(c), Ok(d)) = (one(0), one(1), one(2), one(3)) else {
+        return;
+    };
+    if let Some(mut lanes) = DualPidLanes::from_lanes(&[a, b, c, d]) {
+        let input = |k: usize| [0, 1, 2, 3].map(|i| f32::input(base + 70 + 4 * k + i));
+        let r = Twist::new(input(0), input(1));
+        let y = Twist::new(input(2), input(3));
+        black_box(lanes_update_f32(&mut lanes, r, y));
+        black_box(lanes.linear.last_outputs());
+        black_box(lanes.linear.integrals());
+        black_box(lanes.angular.saturated());
+        lanes.reset();
+        black_box(lanes_update_f32(&mut lanes, y, r));
+        black_box(lanes);
+    }
+    if let Ok(single) = Pid::new(config::<f32>(base)) {
+        if let Some(mut lanes) = PidLanes::from_lanes(&[single; 4]) {
+            black_box(lanes.update(
+                [0, 1, 2, 3].map(|i| f32::input(base + 90 + i)),
+                [0, 1, 2, 3].map(|i| f32::input(base + 94 + i)),
+            ));
+        }
+    }
+}
+
 #[entry]
 fn main() -> ! {
     loop {
@@ -316,5 +364,6 @@ fn main() -> ! {
         exercise_i16f16(2);
         exercise_i32f32(3);
         ffi::exercise(4);
+        exercise_lanes(5);
     }
 }
