@@ -34,10 +34,11 @@ pub struct IdentifyError {
 }
 
 impl IdentifyError {
-    /// An error with `message`.
+    /// An error with `message`, on one line: a control character in it (a newline in a
+    /// quoted CSV header field, say, which the message quotes) is written escaped (`\n`).
     pub fn new(message: impl Into<String>) -> Self {
         Self {
-            message: message.into(),
+            message: one_line(message.into()),
         }
     }
 
@@ -45,9 +46,27 @@ impl IdentifyError {
     #[must_use]
     pub fn in_file(self, path: &Path) -> Self {
         Self {
-            message: format!("--log {}: {}", path.display(), self.message),
+            message: one_line(format!("--log {}: {}", path.display(), self.message)),
         }
     }
+}
+
+/// `text` with every control character escaped (`\n`, `\t`, `\u{1b}`), so an error that
+/// quotes a log's bytes stays one line (found by the `log_file` fuzz target: a CSV
+/// header field holding a newline made "no column `t`" two lines).
+fn one_line(text: String) -> String {
+    if !text.chars().any(char::is_control) {
+        return text;
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 impl std::fmt::Display for IdentifyError {

@@ -48,3 +48,11 @@ fn a_bag_with_an_impossible_chunk_size_is_refused_in_one_line() {
 fn a_bag_with_an_impossible_record_length_in_a_chunk_is_refused_in_one_line() {
     refused_in_one_line("fuzz_huge_record.mcap");
 }
+
+/// A CSV whose header's quoted field holds NUL bytes and a newline (found by the
+/// 30-minute `log_file` run, 2026-12-18): "no column `t` (the header has: ...)" quoted the
+/// field as it was and the error took two lines; control characters are now escaped.
+#[test]
+fn a_csv_header_with_a_newline_in_a_field_is_refused_in_one_line() {
+    refused_in_one_line("fuzz_header_newline.csv");
+}
