@@ -4,6 +4,9 @@
 #   --build-only          build the instrumented targets and stop (CI builds them while
 #                         other steps run, then runs them)
 #   FUZZ_JOBS=N (env)     run N targets at once (default 1; libFuzzer is one process each)
+#   FUZZ_SEED=S (env)     libFuzzer's random seed (default 1, printed): the same seed, binary
+#                         and corpus explore the same inputs in the same order, so a CI run
+#                         does not land or fail by luck; pass another to explore elsewhere
 # New inputs go to a scratch corpus, so a run never changes the seeds in the repository;
 # a crash stops the run (non-zero exit) and leaves its input in fuzz/artifacts/<target>/.
 set -euo pipefail
@@ -19,6 +22,10 @@ case "$secs" in
   '' | *[!0-9]*) echo "fuzz/run.sh: seconds per target must be a whole number, not '$secs'" >&2; exit 2 ;;
 esac
 jobs=${FUZZ_JOBS:-1}
+seed=${FUZZ_SEED:-1}
+case "$seed" in
+  '' | *[!0-9]*) echo "fuzz/run.sh: FUZZ_SEED must be a whole number, not '$seed'" >&2; exit 2 ;;
+esac
 case "$jobs" in
   '' | *[!0-9]* | 0) echo "fuzz/run.sh: FUZZ_JOBS must be a positive whole number, not '$jobs'" >&2; exit 2 ;;
 esac
@@ -46,9 +53,9 @@ fuzz_one() {
   local t=$1 log="$scratch/$1.log" report="$scratch/$1.report"
   mkdir -p "$scratch/$t"
   if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch/$t" "corpus/$t" -- \
-    -max_total_time="$secs" -print_final_stats=1 >"$log" 2>&1; then
+    -max_total_time="$secs" -seed="$seed" -print_final_stats=1 >"$log" 2>&1; then
     {
-      echo "+ fuzz $t for ${secs}s: FAILED"
+      echo "+ fuzz $t for ${secs}s, seed $seed: FAILED"
       # The panic and libFuzzer's summary, not the failing input's multi-kilobyte dump.
       sed -n '/Output of `std::fmt::Debug`/q;p' "$log" | grep -vE '^ +(at |[0-9]+: )' |
         tail -n 30 | cut -c1-300 || true
@@ -58,7 +65,7 @@ fuzz_one() {
     return 1
   fi
   {
-    echo "+ fuzz $t for ${secs}s: ok"
+    echo "+ fuzz $t for ${secs}s, seed $seed: ok"
     grep -E '^(Done [0-9]+ runs|stat::number_of_executed_units|stat::new_units_added|stat::peak_rss_mb)' "$log" || true
   } >"$report"
   cat "$report"
