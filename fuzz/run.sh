@@ -52,7 +52,11 @@ trap 'rm -rf "$scratch"' EXIT
 fuzz_one() {
   local t=$1 log="$scratch/$1.log" report="$scratch/$1.report"
   mkdir -p "$scratch/$t"
-  if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch/$t" "corpus/$t" -- \
+  # New inputs go to the scratch corpus (the first); the seeds and the inputs that once
+  # broke a reader (regressions/, replayed first by every run) are only read.
+  local corpora=("$scratch/$t" "corpus/$t")
+  [ -d "regressions/$t" ] && corpora+=("regressions/$t")
+  if ! cargo +nightly fuzz run "${flags[@]}" "$t" "${corpora[@]}" -- \
     -max_total_time="$secs" -seed="$seed" -print_final_stats=1 >"$log" 2>&1; then
     {
       echo "+ fuzz $t for ${secs}s, seed $seed: FAILED"
