@@ -133,6 +133,10 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
 /// (the same sums in the same order), without the other metrics. What a search needs per
 /// candidate, at a fraction of the scoring work. The controllers are `L` [`DualPid`]s or,
 /// faster, a [`DualPidLanes`] (the same update on all lanes at once).
+// Inlined into the caller (here and below: the runner, the controllers' and plants' lane
+// steps) so that a caller compiled for wider vectors (the tuner's AVX2 instance) compiles
+// the whole loop for them; there is one caller per instance.
+#[inline(always)]
 pub fn run_episodes_ae<C: LaneControllers<L>, P: Plant, const L: usize>(
     controllers: &mut C,
     plants: &mut [P; L],
@@ -286,7 +290,7 @@ struct Lane<S> {
 
 impl<S: Score> Lane<S> {
     /// `y_k` checked for divergence, and the measurement it is scored as.
-    #[inline]
+    #[inline(always)]
     fn scored(&mut self, r: Twist<f32>) -> Twist<f32> {
         if !self.diverged {
             if valid(self.y) {
@@ -315,6 +319,7 @@ impl<S: Score> Lane<S> {
 
 /// The episode runner: resets the controllers (not the plants), then runs the route from
 /// `initial` on every lane, scored by `S`. Lane `i`'s samples go to `observe(i, ..)`.
+#[inline(always)]
 fn lockstep<C: LaneControllers<L>, P: Plant, S: Score, const L: usize>(
     controllers: &mut C,
     plants: &mut [P; L],
@@ -448,7 +453,7 @@ impl<const L: usize> LaneControllers<L> for DualPidLanes<L> {
         DualPidLanes::reset(self);
     }
 
-    #[inline]
+    #[inline(always)]
     fn update(
         &mut self,
         r: Twist<f32>,

@@ -160,6 +160,7 @@ impl Plant for Fopdt {
 
     /// The lanes one after the other, each step inlined into the loop so that the lanes'
     /// short recursions overlap (a call per lane and channel cost more than the step).
+    #[inline(always)]
     fn step_lanes<const L: usize>(
         plants: &mut [Self; L],
         commands: &[Twist<f32>; L],

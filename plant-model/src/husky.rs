@@ -403,6 +403,7 @@ impl Plant for Husky {
 
     /// The lanes' substeps interleaved (see `substeps`) when they share their
     /// coefficients, as a tuner's lanes do; lane by lane otherwise.
+    #[inline(always)]
     fn step_lanes<const L: usize>(
         plants: &mut [Self; L],
         commands: &[Twist<f32>; L],

@@ -15,6 +15,9 @@ use pid_nostd::{DualPid, DualPidConfig, DualPidLanes, Scalar};
 use plant_model::{AnyPlant, Plant, Route};
 use rayon::prelude::*;
 
+mod isa;
+pub use isa::LaneIsa;
+
 /// Episodes run together. Eight `f32` lanes are two SSE registers on x86-64, and as many
 /// interleaved chains as the Husky's substep loop needs to hide its latency.
 pub const LANES: usize = 8;
@@ -22,8 +25,21 @@ pub const LANES: usize = 8;
 /// The fitness of every configuration from rest on `route`, in order: for each, exactly
 /// what [`ClosedLoop::fitness_from_rest`](crate::evaluation::ClosedLoop::fitness_from_rest)
 /// gives ([`UNFIT`] for a
-/// configuration the scalar type cannot represent). Runs on the current rayon pool.
+/// configuration the scalar type cannot represent). Runs on the current rayon pool, on
+/// the widest instructions this processor has ([`LaneIsa::best`]).
 pub fn fitness_from_rest(
+    scalar: ScalarKind,
+    plant: &AnyPlant,
+    configs: &[DualPidConfig<f32>],
+    route: &Route,
+) -> Vec<Fitness> {
+    fitness_from_rest_on(LaneIsa::best(), scalar, plant, configs, route)
+}
+
+/// [`fitness_from_rest`] on the instruction set `isa`: the same bits for every `isa`
+/// (what `tests/lanes_isa.rs` checks).
+pub fn fitness_from_rest_on(
+    isa: LaneIsa,
     scalar: ScalarKind,
     plant: &AnyPlant,
     configs: &[DualPidConfig<f32>],
@@ -38,12 +54,13 @@ pub fn fitness_from_rest(
     groups
         .par_iter()
         .with_max_len(1)
-        .flat_map_iter(|group| group_fitness(scalar, plant, group, route))
+        .flat_map_iter(|group| group_fitness(isa, scalar, plant, group, route))
         .collect()
 }
 
 /// One group of at most [`LANES`] configurations, on the narrowest lane count that holds it.
 fn group_fitness(
+    isa: LaneIsa,
     scalar: ScalarKind,
     plant: &AnyPlant,
     group: &[DualPidConfig<f32>],
@@ -51,42 +68,45 @@ fn group_fitness(
 ) -> Vec<Fitness> {
     match group.len() {
         0 => Vec::new(),
-        1 => on_scalar::<1>(scalar, plant, group, route),
-        2 => on_scalar::<2>(scalar, plant, group, route),
-        3 | 4 => on_scalar::<4>(scalar, plant, group, route),
-        _ => on_scalar::<LANES>(scalar, plant, group, route),
+        1 => on_scalar::<1>(isa, scalar, plant, group, route),
+        2 => on_scalar::<2>(isa, scalar, plant, group, route),
+        3 | 4 => on_scalar::<4>(isa, scalar, plant, group, route),
+        _ => on_scalar::<LANES>(isa, scalar, plant, group, route),
     }
 }
 
 fn on_scalar<const L: usize>(
+    isa: LaneIsa,
     scalar: ScalarKind,
     plant: &AnyPlant,
     group: &[DualPidConfig<f32>],
     route: &Route,
 ) -> Vec<Fitness> {
     match scalar {
-        ScalarKind::F32 => on_plant::<f32, L>(plant, group, route),
-        ScalarKind::I16f16 => on_plant::<I16F16, L>(plant, group, route),
+        ScalarKind::F32 => on_plant::<f32, L>(isa, plant, group, route),
+        ScalarKind::I16f16 => on_plant::<I16F16, L>(isa, plant, group, route),
     }
 }
 
 /// The plant's concrete type, so that its step inlines into the lockstep loop.
 fn on_plant<T: OnLanes, const L: usize>(
+    isa: LaneIsa,
     plant: &AnyPlant,
     group: &[DualPidConfig<f32>],
     route: &Route,
 ) -> Vec<Fitness> {
     match plant {
-        AnyPlant::Husky(p) => run::<T, _, L>(*p, group, route),
-        AnyPlant::MorseLike(p) => run::<T, _, L>(*p, group, route),
-        AnyPlant::Fopdt(p) => run::<T, _, L>(*p, group, route),
-        AnyPlant::Sopdt(p) => run::<T, _, L>(*p, group, route),
+        AnyPlant::Husky(p) => run::<T, _, L>(isa, *p, group, route),
+        AnyPlant::MorseLike(p) => run::<T, _, L>(isa, *p, group, route),
+        AnyPlant::Fopdt(p) => run::<T, _, L>(isa, *p, group, route),
+        AnyPlant::Sopdt(p) => run::<T, _, L>(isa, *p, group, route),
     }
 }
 
 /// `group` (at most `L`) in `L` lanes; spare lanes repeat a valid controller and are
 /// dropped, as are the lanes of configurations that do not build.
 fn run<T: OnLanes, P: Plant + Copy, const L: usize>(
+    isa: LaneIsa,
     plant: P,
     group: &[DualPidConfig<f32>],
     route: &Route,
@@ -102,7 +122,7 @@ fn run<T: OnLanes, P: Plant + Copy, const L: usize>(
     let mut controllers: [DualPid<T>; L] = core::array::from_fn(|_| lanes.next().unwrap_or(spare));
     let mut plants = [plant; L];
     let scores = match T::lanes(&controllers) {
-        Some(mut lanes) => plant_model::run_episodes_ae(&mut lanes, &mut plants, route),
+        Some(mut lanes) => isa::run_episodes_ae(isa, &mut lanes, &mut plants, route),
         None => plant_model::run_episodes_ae(&mut controllers, &mut plants, route),
     };
     built
