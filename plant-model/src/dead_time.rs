@@ -5,7 +5,7 @@ use crate::error::{non_negative, PlantError};
 use crate::SAMPLE_TIME_S;
 
 /// Inputs kept: the current one and the 63 before it.
-const HISTORY_LEN: usize = 64;
+pub(crate) const HISTORY_LEN: usize = 64;
 
 /// Longest dead time of a linear preset, samples (1.26 s at 50 Hz).
 pub const MAX_DEAD_TIME_SAMPLES: f32 = (HISTORY_LEN - 1) as f32;

@@ -6,7 +6,7 @@
 //! then `y_{k+1} = plant.step(u_k)`. Values cross to the controller's scalar type with
 //! [`Scalar::from_f32`] and back with [`Scalar::to_f32`].
 
-use crate::metrics::{mean, AverageError, ChannelAccumulator, ChannelMetrics};
+use crate::metrics::{ChannelAccumulator, ChannelMetrics};
 use crate::route::Shape;
 use crate::{Plant, Route, SAMPLE_TIME_S};
 use pid_nostd::{DualPid, DualPidLanes, Scalar, Twist};
@@ -97,7 +97,7 @@ pub fn run_episode_carry_over<T: Scalar, P: Plant, O: Observer + ?Sized>(
     initial_measurement: Twist<f32>,
     observer: &mut O,
 ) -> EpisodeReport {
-    let [report] = lockstep::<[DualPid<T>; 1], P, FullScore, 1>(
+    let [report] = lockstep::<[DualPid<T>; 1], [P; 1], FullScore, 1>(
         core::array::from_mut(controller),
         core::array::from_mut(plant),
         route,
@@ -119,7 +119,7 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
     for plant in plants.iter_mut() {
         plant.reset();
     }
-    lockstep::<[DualPid<T>; L], P, FullScore, L>(
+    lockstep::<[DualPid<T>; L], [P; L], FullScore, L>(
         controllers,
         plants,
         route,
@@ -128,34 +128,8 @@ pub fn run_episodes<T: Scalar, P: Plant, const L: usize>(
     )
 }
 
-/// `L` episodes from rest in lockstep, as [`run_episodes`], scored by their AE only: for
-/// each lane, the `ae` and `diverged` of the report [`run_episodes`] gives, bit for bit
-/// (the same sums in the same order), without the other metrics. What a search needs per
-/// candidate, at a fraction of the scoring work. The controllers are `L` [`DualPid`]s or,
-/// faster, a [`DualPidLanes`] (the same update on all lanes at once).
-// Inlined into the caller (here and below: the runner, the controllers' and plants' lane
-// steps) so that a caller compiled for wider vectors (the tuner's AVX2 instance) compiles
-// the whole loop for them; there is one caller per instance.
-#[inline(always)]
-pub fn run_episodes_ae<C: LaneControllers<L>, P: Plant, const L: usize>(
-    controllers: &mut C,
-    plants: &mut [P; L],
-    route: &Route,
-) -> [AverageError; L] {
-    for plant in plants.iter_mut() {
-        plant.reset();
-    }
-    lockstep::<C, P, AeScore, L>(
-        controllers,
-        plants,
-        route,
-        [Twist::new(0.0, 0.0); L],
-        |_, _| {},
-    )
-}
-
-/// What a lane is scored by while it runs: every metric ([`FullScore`]) or the AE alone
-/// ([`AeScore`]). Both see the same samples in the same order.
+/// What a lane is scored by while it runs: every metric ([`FullScore`]). (The AE alone is
+/// `lockstep_ae.rs`'s own loop, on the same samples in the same order.)
 trait Score {
     /// The result of one lane.
     type Report;
@@ -235,51 +209,6 @@ impl Score for FullScore {
     }
 }
 
-/// The AE of both channels alone: `ChannelAccumulator`'s `Σ|e_k|` and count, nothing else.
-struct AeScore {
-    sum_abs: Twist<f32>,
-    count: usize,
-}
-
-impl Score for AeScore {
-    type Report = AverageError;
-    const SEGMENTS: bool = false;
-
-    fn new() -> Self {
-        Self {
-            sum_abs: Twist::new(0.0, 0.0),
-            count: 0,
-        }
-    }
-
-    fn begin_segment(
-        &mut self,
-        _: usize,
-        _: usize,
-        _: Twist<Option<f32>>,
-        _: Twist<f32>,
-        _: Twist<f32>,
-    ) {
-    }
-
-    #[inline]
-    fn push(&mut self, _k: usize, r: Twist<f32>, y: Twist<f32>) {
-        self.sum_abs.linear += libm::fabsf(r.linear - y.linear);
-        self.sum_abs.angular += libm::fabsf(r.angular - y.angular);
-        self.count += 1;
-    }
-
-    fn end_segment(&mut self) {}
-
-    fn finish(self, _: Twist<f32>, diverged: bool) -> AverageError {
-        AverageError {
-            linear: mean(self.sum_abs.linear, self.count),
-            angular: mean(self.sum_abs.angular, self.count),
-            diverged,
-        }
-    }
-}
-
 /// The scoring state of one lane.
 struct Lane<S> {
     score: S,
@@ -320,9 +249,9 @@ impl<S: Score> Lane<S> {
 /// The episode runner: resets the controllers (not the plants), then runs the route from
 /// `initial` on every lane, scored by `S`. Lane `i`'s samples go to `observe(i, ..)`.
 #[inline(always)]
-fn lockstep<C: LaneControllers<L>, P: Plant, S: Score, const L: usize>(
+fn lockstep<C: LaneControllers<L>, P: LanePlants<L>, S: Score, const L: usize>(
     controllers: &mut C,
-    plants: &mut [P; L],
+    plants: &mut P,
     route: &Route,
     initial: [Twist<f32>; L],
     mut observe: impl FnMut(usize, &Sample),
@@ -392,7 +321,7 @@ fn lockstep<C: LaneControllers<L>, P: Plant, S: Score, const L: usize>(
                 },
             );
         }
-        P::step_lanes(plants, &commands, &active, &mut next);
+        plants.step_lanes(&commands, &active, &mut next);
         for ((lane, &y), &on) in lanes.iter_mut().zip(&next).zip(&active) {
             if on {
                 lane.y = y;
@@ -419,6 +348,25 @@ pub trait LaneControllers<const L: usize> {
         active: &[bool; L],
         commands: &mut [Twist<f32>; L],
     );
+
+    /// [`update`](LaneControllers::update) with the lanes' values as a structure of arrays
+    /// (one array per channel), as the AE runner keeps them: the same commands.
+    #[inline(always)]
+    fn update_lanes(
+        &mut self,
+        setpoint: Twist<f32>,
+        measurements: &Twist<[f32; L]>,
+        active: &[bool; L],
+    ) -> Twist<[f32; L]> {
+        let mut y = [Twist::new(0.0, 0.0); L];
+        for (i, y) in y.iter_mut().enumerate() {
+            let at = |lanes: &[f32; L]| lanes.get(i).copied().unwrap_or(0.0);
+            *y = Twist::new(at(&measurements.linear), at(&measurements.angular));
+        }
+        let mut commands = [Twist::new(0.0, 0.0); L];
+        self.update(setpoint, &y, active, &mut commands);
+        Twist::new(commands.map(|u| u.linear), commands.map(|u| u.angular))
+    }
 }
 
 impl<T: Scalar, const L: usize> LaneControllers<L> for [DualPid<T>; L] {
@@ -475,11 +423,88 @@ impl<const L: usize> LaneControllers<L> for DualPidLanes<L> {
             };
         }
     }
+
+    #[inline(always)]
+    fn update_lanes(
+        &mut self,
+        r: Twist<f32>,
+        measurements: &Twist<[f32; L]>,
+        active: &[bool; L],
+    ) -> Twist<[f32; L]> {
+        let mut u = DualPidLanes::update(
+            self,
+            Twist::new([r.linear; L], [r.angular; L]),
+            *measurements,
+        );
+        for ((linear, angular), &on) in u.linear.iter_mut().zip(&mut u.angular).zip(active) {
+            if !on {
+                (*linear, *angular) = (0.0, 0.0);
+            }
+        }
+        u
+    }
+}
+
+/// The plants of `L` lockstep lanes: `L` [`Plant`]s stepped by [`Plant::step_lanes`], or a
+/// structure of arrays holding all `L` (e.g. [`FopdtLanes`](crate::FopdtLanes)). Either
+/// way lane `i`'s measurements are what its own plant alone gives.
+pub trait LanePlants<const L: usize> {
+    /// [`Plant::reset`] on every lane.
+    fn reset_lanes(&mut self);
+
+    /// One period: for each lane whose `active` is `true`, `out[i]` is lane `i`'s
+    /// [`Plant::step`] of `commands[i]`; `out` is untouched on the other lanes, whose
+    /// plant state is unspecified until the next reset (a diverged lane is not stepped
+    /// again in its episode).
+    fn step_lanes(
+        &mut self,
+        commands: &[Twist<f32>; L],
+        active: &[bool; L],
+        out: &mut [Twist<f32>; L],
+    );
+
+    /// [`step_lanes`](LanePlants::step_lanes) with the lanes' values as a structure of
+    /// arrays (one array per channel), as the AE runner keeps them.
+    #[inline(always)]
+    fn step_lanes_soa(
+        &mut self,
+        commands: &Twist<[f32; L]>,
+        active: &[bool; L],
+        out: &mut Twist<[f32; L]>,
+    ) {
+        let mut u = [Twist::new(0.0, 0.0); L];
+        let mut y = [Twist::new(0.0, 0.0); L];
+        for (i, (u, y)) in u.iter_mut().zip(&mut y).enumerate() {
+            let at = |lanes: &[f32; L]| lanes.get(i).copied().unwrap_or(0.0);
+            *u = Twist::new(at(&commands.linear), at(&commands.angular));
+            *y = Twist::new(at(&out.linear), at(&out.angular));
+        }
+        self.step_lanes(&u, active, &mut y);
+        *out = Twist::new(y.map(|y| y.linear), y.map(|y| y.angular));
+    }
+}
+
+impl<P: Plant, const L: usize> LanePlants<L> for [P; L] {
+    fn reset_lanes(&mut self) {
+        for plant in self.iter_mut() {
+            plant.reset();
+        }
+    }
+
+    #[inline(always)]
+    fn step_lanes(
+        &mut self,
+        commands: &[Twist<f32>; L],
+        active: &[bool; L],
+        out: &mut [Twist<f32>; L],
+    ) {
+        P::step_lanes(self, commands, active, out);
+    }
 }
 
 /// Finite and within [`DIVERGENCE_LIMIT`] on both channels.
 #[inline]
-fn valid(y: Twist<f32>) -> bool {
+pub(crate) fn valid(y: Twist<f32>) -> bool {
     libm::fabsf(y.linear) <= DIVERGENCE_LIMIT && libm::fabsf(y.angular) <= DIVERGENCE_LIMIT
 }
 

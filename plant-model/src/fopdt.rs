@@ -56,13 +56,13 @@ impl FopdtParams {
 
 /// One channel's running state.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Channel {
-    a: f32,
+pub(crate) struct Channel {
+    pub(crate) a: f32,
     /// Weight of `u_{k−d}`.
-    b_whole: f32,
+    pub(crate) b_whole: f32,
     /// Weight of `u_{k−d−1}` (0 for a whole dead time).
-    b_fraction: f32,
-    dead_time: DeadTime,
+    pub(crate) b_fraction: f32,
+    pub(crate) dead_time: DeadTime,
     y: f32,
     history: InputHistory,
 }
@@ -110,9 +110,9 @@ impl Channel {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fopdt {
     params: Twist<FopdtParams>,
-    linear: Channel,
-    angular: Channel,
-    noise: NoiseSource,
+    pub(crate) linear: Channel,
+    pub(crate) angular: Channel,
+    pub(crate) noise: NoiseSource,
 }
 
 impl Fopdt {

@@ -189,3 +189,13 @@ impl<const L: usize> Sub<F32s<L>> for f32 {
         F32s::splat(self) - rhs
     }
 }
+
+/// `if on { yes } else { no }` on each lane, as a blend of the two values' bits (a vector
+/// blend, where a branch per lane would not vectorise): exactly one of them.
+#[inline(always)]
+pub(crate) fn blend<const L: usize>(on: &[bool; L], yes: &[f32; L], no: &mut [f32; L]) {
+    for ((no, &yes), &on) in no.iter_mut().zip(yes).zip(on) {
+        let mask = 0u32.wrapping_sub(u32::from(on));
+        *no = f32::from_bits(no.to_bits() ^ ((no.to_bits() ^ yes.to_bits()) & mask));
+    }
+}

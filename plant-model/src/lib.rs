@@ -50,9 +50,11 @@ mod delay;
 mod episode;
 mod error;
 mod fopdt;
+mod fopdt_lanes;
 mod husky;
 mod husky_params;
 mod lanes;
+mod lockstep_ae;
 mod metrics;
 mod morse;
 pub mod noise;
@@ -64,13 +66,15 @@ mod words;
 pub use conditions::{ConditionBounds, Conditions, Terrain};
 pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
-    run_episode, run_episode_carry_over, run_episode_observed, run_episodes, run_episodes_ae,
-    EpisodeReport, LaneControllers, Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
+    run_episode, run_episode_carry_over, run_episode_observed, run_episodes, EpisodeReport,
+    LaneControllers, LanePlants, Observer, Sample, DIVERGED_ERROR, DIVERGENCE_LIMIT,
 };
 pub use error::PlantError;
 pub use fopdt::{Fopdt, FopdtParams};
+pub use fopdt_lanes::FopdtLanes;
 pub use husky::Husky;
 pub use husky_params::{HuskyParams, VariantBounds, MAX_EXTRA_DELAY_SAMPLES};
+pub use lockstep_ae::run_episodes_ae;
 pub use metrics::{AverageError, ChannelMetrics, StepMetrics};
 pub use morse::{MorseLike, MorseLikeParams};
 pub use noise::SensorNoise;

@@ -132,6 +132,12 @@ impl NoiseSource {
         }
     }
 
+    /// No noise on either channel: [`apply`](Self::apply) returns its input.
+    pub(crate) fn is_silent(&self) -> bool {
+        // Validated finite and >= 0: not > 0 is == 0 (±0).
+        self.setting.linear_std == 0.0 && self.setting.angular_std == 0.0
+    }
+
     /// Back to the start of the stream.
     pub(crate) fn reset(&mut self) {
         self.gaussian = Gaussian::new(self.setting.seed);

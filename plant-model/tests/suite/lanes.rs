@@ -1,14 +1,17 @@
 //! Lockstep lanes against lone episodes: `run_episodes` and `run_episodes_ae` give, lane
 //! by lane, the bits `run_episode` gives for that controller alone, on every preset, for
 //! populations that mix good, poor and diverging gains (a diverged lane stops stepping
-//! while the others go on).
+//! while the others go on). `fopdt` plants also run as one [`FopdtLanes`] (the tuner's
+//! structure of arrays), with dead times whole, fractional and at the history's end.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
 
+use core::any::TypeId;
 use pid_nostd::fixed::types::I16F16;
-use pid_nostd::{DualPid, Gains, Scalar};
+use pid_nostd::{DualPid, DualPidLanes, Gains, Scalar};
 use plant_model::controller_setup::default_controller;
 use plant_model::{
-    run_episode, run_episodes, run_episodes_ae, AnyPlant, Fopdt, FopdtParams, Route,
+    run_episode, run_episodes, run_episodes_ae, AnyPlant, Fopdt, FopdtLanes, FopdtParams, Route,
+    SensorNoise,
 };
 use proptest::prelude::*;
 
@@ -25,20 +28,41 @@ fn controllers<T: Scalar>(plant: &AnyPlant, gains: &[[f32; 6]; LANES]) -> [DualP
     })
 }
 
-/// A preset by name, or (`"loud"`) an FOPDT of gain 10⁷, whose measurement passes the
-/// divergence limit once the ±10 output saturates: the presets' own outputs are bounded.
+/// The presets, then the FOPDT variants of [`plant`].
+const PLANTS: [&str; 8] = [
+    "husky",
+    "morse-like",
+    "fopdt",
+    "sopdt",
+    "loud",
+    "fraction",
+    "longest",
+    "longest-whole",
+];
+
+/// A preset by name, or an FOPDT: `"loud"` of gain 10⁷, whose measurement passes the
+/// divergence limit once the ±10 output saturates (the presets' own outputs are bounded);
+/// `"fraction"` with 2.5 samples of dead time (linear) and 0.3 (angular); `"longest"`
+/// with 62.5 samples (the longest fractional one) and `"longest-whole"` with 63.
 fn plant(name: &str) -> AnyPlant {
-    if name == "loud" {
-        let p = FopdtParams {
-            gain: 1.0e7,
+    let fopdt = |gain: f32, linear_s: f32, angular_s: f32| {
+        let p = |dead_time_s| FopdtParams {
+            gain,
+            dead_time_s,
             ..FopdtParams::default()
         };
-        return AnyPlant::Fopdt(Fopdt::new(p, p).unwrap());
+        AnyPlant::Fopdt(Fopdt::new(p(linear_s), p(angular_s)).unwrap())
+    };
+    match name {
+        "loud" => fopdt(1.0e7, 0.04, 0.04),
+        "fraction" => fopdt(1.0, 0.05, 0.006),
+        "longest" => fopdt(1.0, 1.25, 1.25),
+        "longest-whole" => fopdt(1.0, 1.26, 1.26),
+        _ => AnyPlant::preset(name).unwrap(),
     }
-    AnyPlant::preset(name).unwrap()
 }
 
-fn check<T: Scalar>(preset: &str, gains: &[[f32; 6]; LANES], route: &Route) {
+fn check<T: Scalar + 'static>(preset: &str, gains: &[[f32; 6]; LANES], route: &Route) {
     let plant = plant(preset);
     let alone: Vec<_> = controllers::<T>(&plant, gains)
         .iter_mut()
@@ -54,8 +78,36 @@ fn check<T: Scalar>(preset: &str, gains: &[[f32; 6]; LANES], route: &Route) {
         &mut [plant; LANES],
         route,
     );
+    // The tuner's way on `fopdt`: the controllers and the plants as structures of arrays.
+    let soa = match plant {
+        AnyPlant::Fopdt(p) => {
+            let mut pids = controllers::<T>(&plant, gains);
+            // On `f32` the tuner's controllers are one `DualPidLanes`.
+            let f32_pids = (TypeId::of::<T>() == TypeId::of::<f32>())
+                .then(|| controllers::<f32>(&plant, gains));
+            let mut lanes = FopdtLanes::from_rest(&[p; LANES]).unwrap();
+            Some(match f32_pids.and_then(|p| DualPidLanes::from_lanes(&p)) {
+                Some(mut c) => run_episodes_ae(&mut c, &mut lanes, route),
+                None => run_episodes_ae(&mut pids, &mut lanes, route),
+            })
+        }
+        _ => None,
+    };
     for i in 0..LANES {
         assert_eq!(together[i], alone[i], "{preset} lane {i}: {:?}", gains[i]);
+        if let Some(soa) = soa {
+            assert_eq!(
+                soa[i].linear.to_bits(),
+                ae[i].linear.to_bits(),
+                "{preset} {i}"
+            );
+            assert_eq!(
+                soa[i].angular.to_bits(),
+                ae[i].angular.to_bits(),
+                "{preset} {i}"
+            );
+            assert_eq!(soa[i].diverged, ae[i].diverged, "{preset} lane {i}");
+        }
         let (a, want) = (ae[i], &alone[i]);
         assert_eq!(
             a.linear.to_bits(),
@@ -94,9 +146,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 
     #[test]
-    fn lanes_equal_lone_episodes(gains in gains(), preset in 0..5_usize, test_route: bool) {
+    fn lanes_equal_lone_episodes(gains in gains(), preset in 0..PLANTS.len(), test_route: bool) {
         let route = if test_route { Route::test() } else { Route::train() };
-        let name = AnyPlant::PRESETS.get(preset).copied().unwrap_or("loud");
+        let name = PLANTS[preset];
         check::<f32>(name, &gains, &route);
     }
 
@@ -104,7 +156,38 @@ proptest! {
     fn lanes_equal_lone_episodes_on_fixed_point(gains in gains()) {
         check::<I16F16>("fopdt", &gains, &Route::train());
         check::<I16F16>("loud", &gains, &Route::train());
+        check::<I16F16>("fraction", &gains, &Route::train());
     }
+}
+
+/// Every FOPDT variant, on one population, the structure of arrays included (the random
+/// cases above draw the presets at random).
+#[test]
+fn every_fopdt_variant_runs_as_lanes() {
+    let mut g = [[0.5_f32, 0.05, 0.005, 0.8, 0.1, 0.001]; LANES];
+    g[2] = [3.0, 1.0, 0.05, 1e-8, 0.0, 0.0];
+    g[5] = [1e-8, 0.0, 0.0, 5.0, 2.0, 0.1];
+    for name in ["fopdt", "loud", "fraction", "longest", "longest-whole"] {
+        check::<f32>(name, &g, &Route::train());
+        check::<f32>(name, &g, &Route::test());
+    }
+}
+
+/// Plants that are not one plant `L` times do not become lanes: other parameters, or
+/// sensor noise (each lane would draw its own).
+#[test]
+fn fopdt_lanes_refuse_plants_that_differ_or_are_noisy() {
+    let AnyPlant::Fopdt(p) = plant("fopdt") else {
+        unreachable!()
+    };
+    let AnyPlant::Fopdt(q) = plant("fraction") else {
+        unreachable!()
+    };
+    assert!(FopdtLanes::from_rest(&[p, p, p]).is_some());
+    assert!(FopdtLanes::from_rest(&[p, q, p]).is_none());
+    let noisy = p.with_noise(SensorNoise::new(0.01, 0.0, 7)).unwrap();
+    assert!(FopdtLanes::from_rest(&[noisy, noisy]).is_none());
+    assert!(FopdtLanes::<0>::from_rest(&[]).is_none());
 }
 
 /// The populations above do hold diverged lanes beside healthy ones (otherwise the

@@ -12,7 +12,7 @@ use crate::evaluation::episode::{ScalarKind, UNFIT};
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{DualPid, DualPidConfig, DualPidLanes, Scalar};
-use plant_model::{AnyPlant, Plant, Route};
+use plant_model::{AnyPlant, FopdtLanes, LanePlants, Route};
 use rayon::prelude::*;
 
 mod isa;
@@ -88,7 +88,8 @@ fn on_scalar<const L: usize>(
     }
 }
 
-/// The plant's concrete type, so that its step inlines into the lockstep loop.
+/// The plant's concrete type, so that its step inlines into the lockstep loop; `fopdt`'s
+/// lanes as one structure of arrays ([`FopdtLanes`]).
 fn on_plant<T: OnLanes, const L: usize>(
     isa: LaneIsa,
     plant: &AnyPlant,
@@ -96,18 +97,21 @@ fn on_plant<T: OnLanes, const L: usize>(
     route: &Route,
 ) -> Vec<Fitness> {
     match plant {
-        AnyPlant::Husky(p) => run::<T, _, L>(isa, *p, group, route),
-        AnyPlant::MorseLike(p) => run::<T, _, L>(isa, *p, group, route),
-        AnyPlant::Fopdt(p) => run::<T, _, L>(isa, *p, group, route),
-        AnyPlant::Sopdt(p) => run::<T, _, L>(isa, *p, group, route),
+        AnyPlant::Husky(p) => run::<T, _, L>(isa, [*p; L], group, route),
+        AnyPlant::MorseLike(p) => run::<T, _, L>(isa, [*p; L], group, route),
+        AnyPlant::Fopdt(p) => match FopdtLanes::from_rest(&[*p; L]) {
+            Some(lanes) => run::<T, _, L>(isa, lanes, group, route),
+            None => run::<T, _, L>(isa, [*p; L], group, route),
+        },
+        AnyPlant::Sopdt(p) => run::<T, _, L>(isa, [*p; L], group, route),
     }
 }
 
-/// `group` (at most `L`) in `L` lanes; spare lanes repeat a valid controller and are
-/// dropped, as are the lanes of configurations that do not build.
-fn run<T: OnLanes, P: Plant + Copy, const L: usize>(
+/// `group` (at most `L`) in `L` lanes on `plants`; spare lanes repeat a valid controller
+/// and are dropped, as are the lanes of configurations that do not build.
+fn run<T: OnLanes, P: LanePlants<L>, const L: usize>(
     isa: LaneIsa,
-    plant: P,
+    mut plants: P,
     group: &[DualPidConfig<f32>],
     route: &Route,
 ) -> Vec<Fitness> {
@@ -120,7 +124,6 @@ fn run<T: OnLanes, P: Plant + Copy, const L: usize>(
     };
     let mut lanes = built.iter().map(|pid| pid.unwrap_or(spare));
     let mut controllers: [DualPid<T>; L] = core::array::from_fn(|_| lanes.next().unwrap_or(spare));
-    let mut plants = [plant; L];
     let scores = match T::lanes(&controllers) {
         Some(mut lanes) => isa::run_episodes_ae(isa, &mut lanes, &mut plants, route),
         None => plant_model::run_episodes_ae(&mut controllers, &mut plants, route),

@@ -16,7 +16,7 @@
 #![allow(unsafe_code)]
 
 use pid_nostd::DualPidLanes;
-use plant_model::{AverageError, Plant, Route};
+use plant_model::{AverageError, LanePlants, Route};
 
 /// Which instruction set the lane loops run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,10 +54,10 @@ fn avx2_detected() -> bool {
 
 /// [`plant_model::run_episodes_ae`] on `isa` (the baseline where `isa`'s instructions are
 /// missing): the same results, bit for bit.
-pub(crate) fn run_episodes_ae<P: Plant, const L: usize>(
+pub(crate) fn run_episodes_ae<P: LanePlants<L>, const L: usize>(
     isa: LaneIsa,
     controllers: &mut DualPidLanes<L>,
-    plants: &mut [P; L],
+    plants: &mut P,
     route: &Route,
 ) -> [AverageError; L] {
     #[cfg(target_arch = "x86_64")]
@@ -73,7 +73,7 @@ pub(crate) fn run_episodes_ae<P: Plant, const L: usize>(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use pid_nostd::{DualPidLanes, Twist};
-    use plant_model::{AverageError, LaneControllers, Plant, Route};
+    use plant_model::{AverageError, LaneControllers, LanePlants, Route};
 
     /// The controllers under another type, so that the generic runner is instantiated
     /// anew for this module alone; a function called from one place is inlined into it,
@@ -96,6 +96,16 @@ mod avx2 {
         ) {
             LaneControllers::<L>::update(self.0, setpoint, measurements, active, commands);
         }
+
+        #[inline(always)]
+        fn update_lanes(
+            &mut self,
+            setpoint: Twist<f32>,
+            measurements: &Twist<[f32; L]>,
+            active: &[bool; L],
+        ) -> Twist<[f32; L]> {
+            LaneControllers::<L>::update_lanes(self.0, setpoint, measurements, active)
+        }
     }
 
     /// [`plant_model::run_episodes_ae`] compiled for AVX2.
@@ -103,9 +113,9 @@ mod avx2 {
     /// # Safety
     /// The processor must have AVX2.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn run_episodes_ae<P: Plant, const L: usize>(
+    pub(super) unsafe fn run_episodes_ae<P: LanePlants<L>, const L: usize>(
         controllers: &mut DualPidLanes<L>,
-        plants: &mut [P; L],
+        plants: &mut P,
         route: &Route,
     ) -> [AverageError; L] {
         plant_model::run_episodes_ae(&mut OnAvx2(controllers), plants, route)
