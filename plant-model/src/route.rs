@@ -213,6 +213,7 @@ impl Route {
     }
 
     /// Length of segment `index`, samples (0 past the end).
+    #[inline]
     pub fn segment_samples(&self, index: usize) -> usize {
         self.lengths.get(index).copied().unwrap_or(0)
     }
@@ -270,6 +271,8 @@ pub struct Setpoints<'a> {
 impl Iterator for Setpoints<'_> {
     type Item = (usize, Twist<f32>);
 
+    // Once per sample of every episode: inlinable into the tuner's runner.
+    #[inline]
     fn next(&mut self) -> Option<Self::Item> {
         loop {
             let segment = self.route.segments.get(self.segment)?;

@@ -16,7 +16,7 @@ use plant_model::{AnyPlant, FopdtLanes, LanePlants, Route};
 use rayon::prelude::*;
 
 mod isa;
-pub use isa::LaneIsa;
+pub use isa::{LaneIsa, ISA_VARIABLE};
 
 /// Episodes run together. Eight `f32` lanes are two SSE registers on x86-64, and as many
 /// interleaved chains as the Husky's substep loop needs to hide its latency.

@@ -28,11 +28,19 @@ pub enum LaneIsa {
     Avx2,
 }
 
+/// Set to `baseline`, the tuner runs its lanes on [`LaneIsa::Baseline`] even where the
+/// processor has more: to measure what AVX2 brings on one binary (the results are the same
+/// bits). Unset, or any other value: [`LaneIsa::best`] detects.
+pub const ISA_VARIABLE: &str = "EVOPID_LANE_ISA";
+
 impl LaneIsa {
     /// The widest this processor runs: [`Avx2`](LaneIsa::Avx2) on an x86-64 with AVX2,
-    /// else [`Baseline`](LaneIsa::Baseline).
+    /// else [`Baseline`](LaneIsa::Baseline) (also when [`ISA_VARIABLE`] is `baseline`).
     pub fn best() -> Self {
-        if avx2_detected() {
+        static FORCED_BASELINE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        let forced = *FORCED_BASELINE
+            .get_or_init(|| std::env::var_os(ISA_VARIABLE).is_some_and(|v| v == "baseline"));
+        if !forced && avx2_detected() {
             Self::Avx2
         } else {
             Self::Baseline
