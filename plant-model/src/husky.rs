@@ -339,8 +339,8 @@ impl Husky {
 
         let counts_left = self.residue_left + travel_left * c.counts_per_m;
         let counts_right = self.residue_right + travel_right * c.counts_per_m;
-        let whole_left = libm::roundf(counts_left);
-        let whole_right = libm::roundf(counts_right);
+        let whole_left = round_half_away(counts_left);
+        let whole_right = round_half_away(counts_right);
         self.residue_left = counts_left - whole_left;
         self.residue_right = counts_right - whole_right;
         let speed_left = whole_left * c.speed_per_count;
@@ -352,6 +352,27 @@ impl Husky {
         let estimate = self.noise.apply(estimate);
         self.delay.push(estimate)
     }
+}
+
+/// `libm::roundf` (to the nearest whole number, halves away from zero), bit for bit, as
+/// code the compiler can inline: libm's own formula, `trunc(x + copysign(0.5 − 2⁻²⁵, x))`
+/// with its truncation by a mask of the significand (all 2³² inputs compared with
+/// `libm::roundf` 0.2.16 once, and the test below on every 997th). An out-of-line
+/// call per lane and side was a tenth of a tuner's Husky run.
+#[inline(always)]
+pub(crate) fn round_half_away(x: f32) -> f32 {
+    let half = (0.5_f32 - 0.25 * f32::EPSILON).to_bits() | (x.to_bits() & 0x8000_0000);
+    let y = x + f32::from_bits(half);
+    let bits = y.to_bits();
+    let exponent = ((bits >> 23) & 0xff) as i32 - 127;
+    if exponent >= 23 {
+        return y;
+    }
+    let mask = match u32::try_from(exponent) {
+        Ok(e) => !(0x007f_ffff_u32 >> e),
+        Err(_) => 0x8000_0000,
+    };
+    f32::from_bits(bits & mask)
 }
 
 /// The substeps of one sample for `L` plants with the same coefficients `c`, lane by lane
@@ -447,6 +468,36 @@ impl Plant for Husky {
             if on {
                 *y = plant.measure(v, w, tl, tr);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_half_away;
+
+    /// Bit for bit `libm::roundf` on every 997th bit pattern (4.3 million, every exponent,
+    /// both signs, NaNs and infinities) and on the halves and near-halves around 0 and 1.
+    #[test]
+    fn round_half_away_is_libm_roundf() {
+        let edges = [
+            0.5_f32,
+            0.49999997,
+            0.50000006,
+            1.5,
+            2.5,
+            -0.5,
+            -0.49999997,
+            -2.5,
+        ];
+        let sampled = (0..=u32::MAX).step_by(997).map(f32::from_bits);
+        for x in edges.into_iter().chain(sampled) {
+            assert_eq!(
+                round_half_away(x).to_bits(),
+                libm::roundf(x).to_bits(),
+                "{:#010x}",
+                x.to_bits()
+            );
         }
     }
 }
