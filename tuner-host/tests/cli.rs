@@ -174,6 +174,17 @@ fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--plant", "segway"], "segway", 2);
     assert_usage_error(&["--emit", "no/such/dir/gains.rs"], "no/such/dir", 2);
     assert_usage_error(&["--emit", "."], "directory", 2);
+    // Only `*.rs` and `*.h` name a form; any other name is refused, not written as Rust.
+    assert_usage_error(
+        &["--emit", "gains.txt"],
+        "--emit gains.txt: a gains file is named",
+        2,
+    );
+    assert_usage_error(
+        &["--emit", "gains"],
+        "--emit gains: a gains file is named",
+        2,
+    );
     assert_usage_error(&["--plant-config", "missing.toml"], "missing.toml", 1);
     // --emit with --plant-config is allowed (the file carries PLANT_PARAMS); a missing
     // file is still refused before anything runs.
@@ -224,4 +235,58 @@ fn plant_config_errors_name_the_key() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("time_constant_s"), "{}", stderr(&o));
     assert!(!dir.path().join("runs").exists());
+}
+
+#[test]
+fn a_plant_config_of_another_preset_names_that_preset() {
+    let dir = tempfile::tempdir().unwrap();
+    let sopdt = "[linear]\ngain = 1.0\ntime_constant_s = 0.3\ntime_constant2_s = 0.1\n\
+                 dead_time_s = 0.04\n";
+    std::fs::write(dir.path().join("robot.toml"), sopdt).unwrap();
+    let o = run(
+        &[
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "robot.toml",
+            "--generations",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("time_constant2_s"), "{err}");
+    assert!(
+        err.contains("these are parameters of sopdt (--plant sopdt), not of fopdt"),
+        "{err}"
+    );
+    // The right preset takes it; a key of no preset gets no such hint.
+    let o = run(
+        &[
+            "--plant",
+            "sopdt",
+            "--plant-config",
+            "robot.toml",
+            "--generations",
+            "1",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::write(dir.path().join("typo.toml"), "[linear]\ngian = 1.0\n").unwrap();
+    let o = run(
+        &[
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "typo.toml",
+            "--generations",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert!(!stderr(&o).contains("parameters of"), "{}", stderr(&o));
 }

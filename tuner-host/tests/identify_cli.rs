@@ -71,6 +71,14 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
         );
     }
     assert_eq!(lines[2], "plant=fopdt config=robot.toml");
+    // The file names its preset and how to use it (its keys alone would not say).
+    let toml = std::fs::read_to_string(dir.path().join("robot.toml")).unwrap();
+    let header: Vec<&str> = toml.lines().take(2).collect();
+    assert!(
+        header[0].starts_with("# Parameters of the `fopdt` plant preset")
+            && header[1].ends_with("Use: tuner-host --plant fopdt --plant-config robot.toml"),
+        "{toml}"
+    );
     let svg = std::fs::read_to_string(dir.path().join("identify.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("held out"));
     // The file is a --plant-config the tuner accepts for the preset.

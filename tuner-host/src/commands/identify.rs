@@ -72,7 +72,16 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
     for warning in &id.warnings {
         eprintln!("warning: {warning}");
     }
-    write_text(&args.out, &id.toml).map_err(Failure::new)?;
+    // The file says which preset it belongs to: its keys alone do not (an empty table is
+    // every preset's defaults), and another preset refuses them only by an unknown key.
+    let header = format!(
+        "# Parameters of the `{model}` plant preset, identified by `tuner-host identify` from\n\
+         # {log}. Use: tuner-host --plant {model} --plant-config {out}\n",
+        model = id.model.name(),
+        log = args.log.display(),
+        out = args.out.display(),
+    );
+    write_text(&args.out, &format!("{header}{}", id.toml)).map_err(Failure::new)?;
     if let Some(svg) = svg {
         write_text(&figure, &svg).map_err(Failure::new)?;
     }

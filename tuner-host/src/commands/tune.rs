@@ -82,7 +82,8 @@ pub struct TuneArgs {
     /// `--plant-config FILE.toml`, `-<FILE>` follows the plant).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Write the winning gains as a Rust constants file.
+    /// Write the winning gains: `*.rs` a Rust constants file (pid-nostd), `*.h` a C
+    /// header (pid-nostd-ffi, `--scalar f32` only).
     #[arg(long, value_name = "PATH")]
     pub emit: Option<PathBuf>,
     /// Also draw the paper's figures into the output directory: `params.svg`, `ae.svg`,
@@ -164,6 +165,13 @@ pub fn command_with(
     // Validate every output path before spending any time.
     if let Some(path) = &args.emit {
         output::check_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+        // The name chooses the form: refuse a name that would silently get Rust text.
+        if !path.extension().is_some_and(|e| e == "rs" || e == "h") {
+            return Err(Failure::usage(format!(
+                "--emit {}: a gains file is named `*.rs` (Rust constants for pid-nostd) or `*.h` (a C header for pid-nostd-ffi)",
+                path.display()
+            )));
+        }
         // The C library runs DualPid<f32>: a header cannot hold fixed-point gains.
         if emit::Form::of(path) == emit::Form::C && args.scalar != ScalarKind::F32 {
             return Err(Failure::usage(format!(
@@ -260,8 +268,15 @@ pub fn command_with(
             .plant_config
             .as_ref()
             .map_or_else(String::new, |c| format!(" plant-config={}", c.display()));
+        // The experiment is one of the paper's EP runs: another algorithm shows it only
+        // when it was asked for.
+        let experiment = if is_ep || args.experiment.is_some() {
+            format!(" experiment={experiment}")
+        } else {
+            String::new()
+        };
         print_stdout(&format!(
-            "seed={} experiment={experiment} plant={}{config} {} generations={limit} population={population}\n",
+            "seed={}{experiment} plant={}{config} {} generations={limit} population={population}\n",
             args.seed,
             args.plant.name(),
             settings.algorithm

@@ -61,10 +61,38 @@ pub(super) struct SopdtConfig {
     angular: SopdtParams,
 }
 
-fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Failure> {
+/// The presets other than `name` whose parameters `text` reads as.
+fn other_presets_reading(text: &str, name: PlantName) -> Vec<&'static str> {
+    fn reads<T: serde::de::DeserializeOwned>(text: &str) -> bool {
+        toml::from_str::<T>(text).is_ok()
+    }
+    PlantName::ALL
+        .into_iter()
+        .filter(|p| *p != name)
+        .filter(|p| match p {
+            PlantName::Husky => reads::<HuskyParams>(text),
+            PlantName::MorseLike => reads::<MorseLikeParams>(text),
+            PlantName::Fopdt => reads::<FopdtConfig>(text),
+            PlantName::Sopdt => reads::<SopdtConfig>(text),
+        })
+        .map(PlantName::name)
+        .collect()
+}
+
+fn read_toml<T: serde::de::DeserializeOwned>(path: &Path, name: PlantName) -> Result<T, Failure> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::new(format!("--plant-config {}: {e}", path.display())))?;
     toml::from_str(&text).map_err(|e| {
+        // A file of another preset fails on its first key this one lacks: say whose it is.
+        let hint = match other_presets_reading(&text, name).as_slice() {
+            [] => String::new(),
+            others => format!(
+                "; these are parameters of {} (--plant {}), not of {}",
+                others.join(" or "),
+                others.join(" or --plant "),
+                name.name()
+            ),
+        };
         let line = e
             .span()
             .map(|s| {
@@ -73,7 +101,7 @@ fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Failure> 
             })
             .map_or_else(String::new, |l| format!(" (line {l})"));
         Failure::new(format!(
-            "--plant-config {}: {}{line}",
+            "--plant-config {}: {}{line}{hint}",
             path.display(),
             e.message().trim().replace('\n', " ")
         ))
@@ -96,22 +124,22 @@ pub fn load(name: PlantName, config: Option<&Path>) -> Result<AnyPlant, Failure>
     Ok(match name {
         PlantName::Husky => {
             let params: HuskyParams =
-                config.map_or_else(|| Ok(HuskyParams::default()), read_toml)?;
+                config.map_or_else(|| Ok(HuskyParams::default()), |p| read_toml(p, name))?;
             AnyPlant::Husky(Husky::new(params).map_err(bad)?)
         }
         PlantName::MorseLike => {
             let params: MorseLikeParams =
-                config.map_or_else(|| Ok(MorseLikeParams::default()), read_toml)?;
+                config.map_or_else(|| Ok(MorseLikeParams::default()), |p| read_toml(p, name))?;
             AnyPlant::MorseLike(MorseLike::new(params).map_err(bad)?)
         }
         PlantName::Fopdt => {
             let params: FopdtConfig =
-                config.map_or_else(|| Ok(FopdtConfig::default()), read_toml)?;
+                config.map_or_else(|| Ok(FopdtConfig::default()), |p| read_toml(p, name))?;
             AnyPlant::Fopdt(Fopdt::new(params.linear, params.angular).map_err(bad)?)
         }
         PlantName::Sopdt => {
             let params: SopdtConfig =
-                config.map_or_else(|| Ok(SopdtConfig::default()), read_toml)?;
+                config.map_or_else(|| Ok(SopdtConfig::default()), |p| read_toml(p, name))?;
             AnyPlant::Sopdt(Sopdt::new(params.linear, params.angular).map_err(bad)?)
         }
     })

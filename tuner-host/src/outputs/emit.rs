@@ -35,7 +35,7 @@ use std::path::Path;
 /// The two forms of a gains file, chosen by the file name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Form {
-    /// Rust constants (`gains.rs`, any name but `*.h`), for `pid-nostd`.
+    /// Rust constants (`*.rs`), for `pid-nostd`.
     Rust,
     /// A C header (`*.h`), for `pid-nostd-ffi`; `f32` only.
     C,
@@ -253,10 +253,29 @@ mod tests {
     }
 
     #[test]
-    fn rejects_a_hand_edit() {
-        let text = render(&sample()).replace("0.123, ", "0.1230, ");
+    fn rejects_a_hand_edit_naming_the_first_line_that_differs() {
+        let rendered = render(&sample());
+        // The line of the edit, counted from 1 as an editor does (well past the first).
+        let edited = 1 + rendered
+            .lines()
+            .position(|l| l.contains("0.123, "))
+            .expect("the linear kp literal");
+        assert!(edited > 5, "line {edited}");
+        let text = rendered.replace("0.123, ", "0.1230, ");
         let err = parse(&text).expect_err("edited file");
-        assert!(err.0.contains("line"), "{err}");
+        assert!(
+            err.0
+                .contains(&format!("(first difference at line {edited})")),
+            "{err}"
+        );
+        // A line added after the end: the first line the emitted file does not have.
+        let lines = rendered.lines().count();
+        let err = parse(&format!("{rendered}// added by hand\n")).expect_err("appended");
+        assert!(
+            err.0
+                .contains(&format!("(first difference at line {})", lines + 1)),
+            "{err}"
+        );
         assert!(parse("fn main() {}").is_err());
         let truncated: String = render(&sample())
             .lines()
