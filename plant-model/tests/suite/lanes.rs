@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
 
 use pid_nostd::fixed::types::I16F16;
-use pid_nostd::{DualPid, Gains, Scalar};
+use pid_nostd::{DualPid, DualPidLanes, Gains, Scalar};
 use plant_model::controller_setup::default_controller;
 use plant_model::{
     run_episode, run_episodes, run_episodes_ae, AnyPlant, Fopdt, FopdtParams, Route,
@@ -54,8 +54,30 @@ fn check<T: Scalar>(preset: &str, gains: &[[f32; 6]; LANES], route: &Route) {
         &mut [plant; LANES],
         route,
     );
+    // On f32, the same population as one DualPidLanes (what the tuner runs), twice: the
+    // second episode must start from rest as the first did (the runner resets it).
+    let on_lanes = (std::any::type_name::<T>() == "f32").then(|| {
+        let pids = controllers::<f32>(&plant, gains);
+        let mut lanes = DualPidLanes::from_lanes(&pids).unwrap();
+        let first = run_episodes_ae(&mut lanes, &mut [plant; LANES], route);
+        let second = run_episodes_ae(&mut lanes, &mut [plant; LANES], route);
+        (first, second)
+    });
     for i in 0..LANES {
         assert_eq!(together[i], alone[i], "{preset} lane {i}: {:?}", gains[i]);
+        if let Some((first, second)) = &on_lanes {
+            for (run, a) in [("first", first[i]), ("second", second[i])] {
+                assert_eq!(
+                    (a.linear.to_bits(), a.angular.to_bits(), a.diverged),
+                    (
+                        ae[i].linear.to_bits(),
+                        ae[i].angular.to_bits(),
+                        ae[i].diverged
+                    ),
+                    "{preset} lane {i}, DualPidLanes, {run} episode"
+                );
+            }
+        }
         let (a, want) = (ae[i], &alone[i]);
         assert_eq!(
             a.linear.to_bits(),
