@@ -195,6 +195,49 @@ proptest! {
     }
 }
 
+/// Lane groups of other widths than the tuner's 8, odd ones and one wider than a vector
+/// register included: lane `i` is the population's controller `i mod 8`, fed its inputs.
+fn width<const N: usize>(specs: &[Spec; L], samples: &[Sample]) -> Result<(), TestCaseError> {
+    let mut alone: [Pid<f32>; N] =
+        core::array::from_fn(|i| Pid::new(specs[i % L].config::<f32>()).unwrap());
+    let mut lanes = PidLanes::<N>::from_lanes(&alone).expect("shared options");
+    for (k, (r, y)) in samples.iter().enumerate() {
+        let (r, y): ([f32; N], [f32; N]) = (
+            core::array::from_fn(|i| r[i % L]),
+            core::array::from_fn(|i| y[i % L]),
+        );
+        let want: [f32; N] = core::array::from_fn(|i| alone[i].update(r[i], y[i]));
+        let got = lanes.update(r, y);
+        prop_assert_eq!(
+            got.map(f32::to_bits),
+            want.map(f32::to_bits),
+            "N={} sample {}",
+            N,
+            k
+        );
+        prop_assert_eq!(
+            lanes.integrals().map(f32::to_bits),
+            alone.map(|p| p.integral().to_bits())
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn lanes_of_other_widths_equal_scalar_controllers(
+        specs in population(),
+        samples in prop::collection::vec(sample(), 1..40),
+    ) {
+        width::<1>(&specs, &samples)?;
+        width::<3>(&specs, &samples)?;
+        width::<4>(&specs, &samples)?;
+        width::<16>(&specs, &samples)?;
+    }
+}
+
 /// Two populations' strategies nested in one case overflow the 2 MiB test thread of an
 /// unoptimised build: this one runs on a thread of its own with room.
 #[test]
