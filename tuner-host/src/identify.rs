@@ -54,7 +54,7 @@ impl IdentifyError {
 /// `text` with every control character escaped (`\n`, `\t`, `\u{1b}`), so an error that
 /// quotes a log's bytes stays one line (found by the `log_file` fuzz target: a CSV
 /// header field holding a newline made "no column `t`" two lines).
-fn one_line(text: String) -> String {
+pub(crate) fn one_line(text: String) -> String {
     if !text.chars().any(char::is_control) {
         return text;
     }

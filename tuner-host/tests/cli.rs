@@ -288,5 +288,40 @@ fn a_plant_config_of_another_preset_names_that_preset() {
         ],
         dir.path(),
     );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("gian"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("parameters of"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_banner_names_the_experiment_only_where_it_means_something() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = |args: &[&str]| {
+        let o = run(&[args, &["--seed", "1"]].concat(), dir.path());
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    let ep = first(&["--plant", "fopdt", "--generations", "1", "--out", "ep"]);
+    assert!(ep.starts_with("seed=1 experiment=3 plant=fopdt "), "{ep}");
+    let simc = first(&["--plant", "fopdt", "--algorithm", "simc", "--out", "simc"]);
+    assert!(simc.starts_with("seed=1 plant=fopdt "), "{simc}");
+    let asked = first(&[
+        "--plant",
+        "fopdt",
+        "--algorithm",
+        "simc",
+        "--experiment",
+        "2",
+        "--out",
+        "simc2",
+    ]);
+    assert!(
+        asked.starts_with("seed=1 experiment=2 plant=fopdt "),
+        "{asked}"
+    );
 }

@@ -79,6 +79,27 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
             && header[1].ends_with("Use: tuner-host --plant fopdt --plant-config robot.toml"),
         "{toml}"
     );
+    // Its keys read as sopdt's too (sopdt has every fopdt key), but its first line says
+    // whose they are: another preset refuses it, naming the right one.
+    let o = tuner(
+        &[
+            "--plant",
+            "sopdt",
+            "--plant-config",
+            "robot.toml",
+            "--generations",
+            "1",
+        ],
+        dir.path(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(
+            "its first line says it holds `fopdt` parameters, not `sopdt`'s; use --plant fopdt"
+        ),
+        "{err}"
+    );
     let svg = std::fs::read_to_string(dir.path().join("identify.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("held out"));
     // The file is a --plant-config the tuner accepts for the preset.

@@ -196,15 +196,17 @@ proptest! {
 }
 
 /// Lane groups of other widths than the tuner's 8, odd ones and one wider than a vector
-/// register included: lane `i` is the population's controller `i mod 8`, fed its inputs.
+/// register included: lane `i` is the population's controller `pick(i)`, fed its inputs
+/// (lanes 8-15 of 16 are 1-7, 0: no lane has the controller of the lane 8 below it).
 fn width<const N: usize>(specs: &[Spec; L], samples: &[Sample]) -> Result<(), TestCaseError> {
+    let pick = |i: usize| (i + i / L) % L;
     let mut alone: [Pid<f32>; N] =
-        core::array::from_fn(|i| Pid::new(specs[i % L].config::<f32>()).unwrap());
+        core::array::from_fn(|i| Pid::new(specs[pick(i)].config::<f32>()).unwrap());
     let mut lanes = PidLanes::<N>::from_lanes(&alone).expect("shared options");
     for (k, (r, y)) in samples.iter().enumerate() {
         let (r, y): ([f32; N], [f32; N]) = (
-            core::array::from_fn(|i| r[i % L]),
-            core::array::from_fn(|i| y[i % L]),
+            core::array::from_fn(|i| r[pick(i)]),
+            core::array::from_fn(|i| y[pick(i)]),
         );
         let want: [f32; N] = core::array::from_fn(|i| alone[i].update(r[i], y[i]));
         let got = lanes.update(r, y);

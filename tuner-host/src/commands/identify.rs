@@ -4,6 +4,7 @@
 //! `plant=<preset> config=<PLANT.toml>`; warnings go to stderr as `warning: ...`. A bad log
 //! is one line and exit 1, and nothing is written.
 
+use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
 use crate::identify::log::{Log, Topics};
 use crate::identify::{self, ModelKind};
@@ -74,12 +75,13 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
     }
     // The file says which preset it belongs to: its keys alone do not (an empty table is
     // every preset's defaults), and another preset refuses them only by an unknown key.
+    // `--plant-config` reads the preset back from the first line (plants::read_toml).
     let header = format!(
-        "# Parameters of the `{model}` plant preset, identified by `tuner-host identify` from\n\
+        "{PRESET_LINE_START}{model}{PRESET_LINE_END}, identified by `tuner-host identify` from\n\
          # {log}. Use: tuner-host --plant {model} --plant-config {out}\n",
         model = id.model.name(),
-        log = args.log.display(),
-        out = args.out.display(),
+        log = identify::one_line(args.log.display().to_string()),
+        out = identify::one_line(args.out.display().to_string()),
     );
     write_text(&args.out, &format!("{header}{}", id.toml)).map_err(Failure::new)?;
     if let Some(svg) = svg {

@@ -165,15 +165,10 @@ pub fn command_with(
     // Validate every output path before spending any time.
     if let Some(path) = &args.emit {
         output::check_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
-        // The name chooses the form: refuse a name that would silently get Rust text.
-        if !path.extension().is_some_and(|e| e == "rs" || e == "h") {
-            return Err(Failure::usage(format!(
-                "--emit {}: a gains file is named `*.rs` (Rust constants for pid-nostd) or `*.h` (a C header for pid-nostd-ffi)",
-                path.display()
-            )));
-        }
+        let form =
+            emit::Form::for_output(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
         // The C library runs DualPid<f32>: a header cannot hold fixed-point gains.
-        if emit::Form::of(path) == emit::Form::C && args.scalar != ScalarKind::F32 {
+        if form == emit::Form::C && args.scalar != ScalarKind::F32 {
             return Err(Failure::usage(format!(
                 "--emit {}: a C header holds an f32 configuration (pid-nostd-ffi); use --scalar f32, or a .rs file for {}",
                 path.display(),

@@ -61,6 +61,18 @@ pub(super) struct SopdtConfig {
     angular: SopdtParams,
 }
 
+/// How the first line of a `PLANT.toml` written by `identify` starts and ends around its
+/// preset's name: `# Parameters of the `fopdt` plant preset, ...`.
+pub(crate) const PRESET_LINE_START: &str = "# Parameters of the `";
+/// See [`PRESET_LINE_START`].
+pub(crate) const PRESET_LINE_END: &str = "` plant preset";
+
+/// The preset a file's first line names, if it is `identify`'s.
+fn preset_named_in(text: &str) -> Option<&str> {
+    let rest = text.lines().next()?.strip_prefix(PRESET_LINE_START)?;
+    rest.split_once(PRESET_LINE_END).map(|(name, _)| name)
+}
+
 /// The presets other than `name` whose parameters `text` reads as.
 fn other_presets_reading(text: &str, name: PlantName) -> Vec<&'static str> {
     fn reads<T: serde::de::DeserializeOwned>(text: &str) -> bool {
@@ -82,6 +94,17 @@ fn other_presets_reading(text: &str, name: PlantName) -> Vec<&'static str> {
 fn read_toml<T: serde::de::DeserializeOwned>(path: &Path, name: PlantName) -> Result<T, Failure> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::new(format!("--plant-config {}: {e}", path.display())))?;
+    // The parameters of one preset can read as another's (sopdt's keys include fopdt's,
+    // every key has a default): a file that says whose it is must be given to that one.
+    if let Some(named) = preset_named_in(&text).filter(|n| *n != name.name()) {
+        return Err(Failure::new(format!(
+            "--plant-config {}: its first line says it holds `{}` parameters, not `{}`'s; use --plant {}",
+            path.display(),
+            crate::identify::one_line(named.to_string()),
+            name.name(),
+            crate::identify::one_line(named.to_string()),
+        )));
+    }
     toml::from_str(&text).map_err(|e| {
         // A file of another preset fails on its first key this one lacks: say whose it is.
         let hint = match other_presets_reading(&text, name).as_slice() {

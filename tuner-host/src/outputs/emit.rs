@@ -51,6 +51,22 @@ impl Form {
         }
     }
 
+    /// The form a gains file written to `path` takes: `*.rs` Rust, `*.h` C; any other
+    /// name is refused (it would otherwise silently get one of the two).
+    ///
+    /// # Errors
+    /// The one-line reason, naming `path`.
+    pub fn for_output(path: &Path) -> Result<Form, String> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("rs") => Ok(Form::Rust),
+            Some("h") => Ok(Form::C),
+            _ => Err(format!(
+                "{}: a gains file is named `*.rs` (Rust constants for pid-nostd) or `*.h` (a C header for pid-nostd-ffi)",
+                path.display()
+            )),
+        }
+    }
+
     /// The file's text in this form.
     pub fn render(self, file: &GainsFile) -> String {
         match self {
@@ -268,8 +284,25 @@ mod tests {
                 .contains(&format!("(first difference at line {edited})")),
             "{err}"
         );
-        // A line added after the end: the first line the emitted file does not have.
+        // A line end changed (an editor's CRLF) or the last newline dropped: the line it
+        // is on, said to be its end.
+        let kp_line = rendered.lines().nth(edited - 1).expect("the edited line");
+        let crlf = rendered.replace(&format!("{kp_line}\n"), &format!("{kp_line}\r\n"));
+        let err = parse(&crlf).expect_err("CRLF line");
+        assert!(
+            err.0.contains(&format!(
+                "(first difference at line {edited}: its line end;"
+            )),
+            "{err}"
+        );
         let lines = rendered.lines().count();
+        let err = parse(rendered.trim_end_matches('\n')).expect_err("no last newline");
+        assert!(
+            err.0
+                .contains(&format!("(first difference at line {lines}: its line end;")),
+            "{err}"
+        );
+        // A line added after the end: the first line the emitted file does not have.
         let err = parse(&format!("{rendered}// added by hand\n")).expect_err("appended");
         assert!(
             err.0

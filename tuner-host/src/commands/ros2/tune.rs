@@ -18,6 +18,7 @@ use crate::evaluation::{Objective, ScalarKind};
 use crate::failure::{print_stdout, Failure};
 use crate::genome::{Channel, Fitness, Genome};
 use crate::outputs::atomic as output;
+use crate::outputs::emit;
 use crate::ros2::live::{End, Robot};
 use crate::ros2::timing::Timing;
 use crate::search::ep::Mutation;
@@ -62,7 +63,8 @@ pub struct TuneArgs {
     /// Output directory (default: `runs/ros2-<algorithm>-seed<seed>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Write the winning gains as a Rust constants file.
+    /// Write the winning gains: `*.rs` a Rust constants file (pid-nostd), `*.h` a C
+    /// header (pid-nostd-ffi, `--scalar f32` only).
     #[arg(long, value_name = "PATH")]
     pub emit: Option<PathBuf>,
     /// Also draw the tuner's figures into the output directory.
@@ -222,6 +224,11 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("ros2-{}-seed{}", args.algorithm.name(), args.seed))
     });
+    // A bad gains file name is refused before a folder is made or the robot moves (the
+    // tuning run checks it again, with the rest of its options).
+    if let Some(path) = &args.emit {
+        emit::Form::for_output(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+    }
     if let Some(dir) = &args.log {
         output::create_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }

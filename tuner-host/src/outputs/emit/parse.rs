@@ -197,14 +197,22 @@ pub(super) fn comment_header(text: &str) -> Result<(Provenance, Fitness, Fitness
 /// `Ok(file)` when `again`, the file rendered from what was read, is `text` byte for byte.
 pub(super) fn exactly(text: &str, again: &str, file: GainsFile) -> Result<GainsFile, ParseError> {
     if again != text {
-        let line = again
-            .lines()
-            .zip(text.lines())
+        // Lines as the file holds them, each with its end (`\n`, `\r\n` or none), so a
+        // change of line endings or of the last newline is found on the line it is on.
+        let (ours, theirs) = (again.split_inclusive('\n'), text.split_inclusive('\n'));
+        let line = ours
+            .clone()
+            .zip(theirs.clone())
             .position(|(a, b)| a != b)
-            .unwrap_or_else(|| again.lines().count().min(text.lines().count()))
+            .unwrap_or_else(|| ours.count().min(theirs.count()))
             + 1;
+        let what = if again.lines().eq(text.lines()) {
+            ": its line end; tuner-host ends every line with one `\\n`"
+        } else {
+            ""
+        };
         return Err(bad(format!(
-            "not exactly what tuner-host emits (first difference at line {line}); regenerate it"
+            "not exactly what tuner-host emits (first difference at line {line}{what}); regenerate it"
         )));
     }
     Ok(file)
