@@ -120,11 +120,49 @@ fn evaluate_reproduces_the_header_bit_for_bit() {
                 dir.path(),
             );
             assert!(o.status.success(), "{}", stderr(&o));
+            assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
             let stdout = String::from_utf8(o.stdout).unwrap();
             assert_eq!(stdout.lines().next().unwrap(), want, "{plant} {route}");
             assert!(stdout.contains("overshoot="));
         }
     }
+}
+
+#[test]
+fn evaluate_says_when_hand_edited_gains_make_the_header_stale() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = short("fopdt", dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gains = std::fs::read_to_string(dir.path().join("gains.rs")).unwrap();
+    // The linear kp set by hand to 0.5, in the form the tuner writes: the reader takes it.
+    let line = gains
+        .lines()
+        .find(|l| l.starts_with("pub const LINEAR: ::pid_nostd::Gains<f32> = "))
+        .unwrap();
+    let (head, rest) = line.split_once("Gains::new(").unwrap();
+    let (_, tail) = rest.split_once(',').unwrap();
+    let edited = gains.replace(line, &format!("{head}Gains::new(0.5,{tail}"));
+    assert_ne!(edited, gains);
+    std::fs::write(dir.path().join("mine.rs"), edited).unwrap();
+    let o = run(
+        &["evaluate", "--gains", "mine.rs", "--route", "test"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("note: --gains mine.rs: its `// AE test:` line says linear="),
+        "{err}"
+    );
+    assert!(err.contains("the header is stale"), "{err}");
+    // On another plant than the file's the header says nothing of these gains: no note.
+    let o = run(
+        &["evaluate", "--gains", "mine.rs", "--plant", "sopdt"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
 }
 
 fn assert_usage_error(args: &[&str], needle: &str, code: i32) {

@@ -113,6 +113,27 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
             ))
         })?;
     let text = report_text(args.route, &report);
+    // On the file's own plant and number type its header's AE line for this route is what
+    // these gains score; a difference means values edited by hand (the reader takes
+    // any value in the emitted form) or another tuner version: say so, the header is stale.
+    let own =
+        args.plant_config.is_none() && plant_name.name() == file.plant && scalar == file.scalar;
+    let (said, header) = match args.route {
+        RouteName::Train => (file.ae_train, "AE train"),
+        RouteName::Test => (file.ae_test, "AE test"),
+    };
+    let got = fitness_of(&report);
+    if own
+        && (got.linear.to_bits() != said.linear.to_bits()
+            || got.angular.to_bits() != said.angular.to_bits())
+    {
+        eprintln!(
+            "note: --gains {}: its `// {header}:` line says linear={:?} angular={:?}, these gains score the line below here (values edited by hand, or another tuner version): the header is stale",
+            args.gains.display(),
+            said.linear,
+            said.angular
+        );
+    }
     if let Some(path) = &args.csv {
         run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
     }
