@@ -120,11 +120,49 @@ fn evaluate_reproduces_the_header_bit_for_bit() {
                 dir.path(),
             );
             assert!(o.status.success(), "{}", stderr(&o));
+            assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
             let stdout = String::from_utf8(o.stdout).unwrap();
             assert_eq!(stdout.lines().next().unwrap(), want, "{plant} {route}");
             assert!(stdout.contains("overshoot="));
         }
     }
+}
+
+#[test]
+fn evaluate_says_when_hand_edited_gains_make_the_header_stale() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = short("fopdt", dir.path(), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gains = std::fs::read_to_string(dir.path().join("gains.rs")).unwrap();
+    // The linear kp set by hand to 0.5, in the form the tuner writes: the reader takes it.
+    let line = gains
+        .lines()
+        .find(|l| l.starts_with("pub const LINEAR: ::pid_nostd::Gains<f32> = "))
+        .unwrap();
+    let (head, rest) = line.split_once("Gains::new(").unwrap();
+    let (_, tail) = rest.split_once(',').unwrap();
+    let edited = gains.replace(line, &format!("{head}Gains::new(0.5,{tail}"));
+    assert_ne!(edited, gains);
+    std::fs::write(dir.path().join("mine.rs"), edited).unwrap();
+    let o = run(
+        &["evaluate", "--gains", "mine.rs", "--route", "test"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("note: --gains mine.rs: its `// AE test:` line says linear="),
+        "{err}"
+    );
+    assert!(err.contains("the header is stale"), "{err}");
+    // On another plant than the file's the header says nothing of these gains: no note.
+    let o = run(
+        &["evaluate", "--gains", "mine.rs", "--plant", "sopdt"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
 }
 
 fn assert_usage_error(args: &[&str], needle: &str, code: i32) {
@@ -174,6 +212,17 @@ fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--plant", "segway"], "segway", 2);
     assert_usage_error(&["--emit", "no/such/dir/gains.rs"], "no/such/dir", 2);
     assert_usage_error(&["--emit", "."], "directory", 2);
+    // Only `*.rs` and `*.h` name a form; any other name is refused, not written as Rust.
+    assert_usage_error(
+        &["--emit", "gains.txt"],
+        "--emit gains.txt: a gains file is named",
+        2,
+    );
+    assert_usage_error(
+        &["--emit", "gains"],
+        "--emit gains: a gains file is named",
+        2,
+    );
     assert_usage_error(&["--plant-config", "missing.toml"], "missing.toml", 1);
     // --emit with --plant-config is allowed (the file carries PLANT_PARAMS); a missing
     // file is still refused before anything runs.
@@ -224,4 +273,93 @@ fn plant_config_errors_name_the_key() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("time_constant_s"), "{}", stderr(&o));
     assert!(!dir.path().join("runs").exists());
+}
+
+#[test]
+fn a_plant_config_of_another_preset_names_that_preset() {
+    let dir = tempfile::tempdir().unwrap();
+    let sopdt = "[linear]\ngain = 1.0\ntime_constant_s = 0.3\ntime_constant2_s = 0.1\n\
+                 dead_time_s = 0.04\n";
+    std::fs::write(dir.path().join("robot.toml"), sopdt).unwrap();
+    let o = run(
+        &[
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "robot.toml",
+            "--generations",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("time_constant2_s"), "{err}");
+    assert!(
+        err.contains("these are parameters of sopdt (--plant sopdt), not of fopdt"),
+        "{err}"
+    );
+    // The right preset takes it; a key of no preset gets no such hint.
+    let o = run(
+        &[
+            "--plant",
+            "sopdt",
+            "--plant-config",
+            "robot.toml",
+            "--generations",
+            "1",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::write(dir.path().join("typo.toml"), "[linear]\ngian = 1.0\n").unwrap();
+    let o = run(
+        &[
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "typo.toml",
+            "--generations",
+            "1",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("gian"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("parameters of"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_banner_names_the_experiment_only_where_it_means_something() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = |args: &[&str]| {
+        let o = run(&[args, &["--seed", "1"]].concat(), dir.path());
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    let ep = first(&["--plant", "fopdt", "--generations", "1", "--out", "ep"]);
+    assert!(ep.starts_with("seed=1 experiment=3 plant=fopdt "), "{ep}");
+    let simc = first(&["--plant", "fopdt", "--algorithm", "simc", "--out", "simc"]);
+    assert!(simc.starts_with("seed=1 plant=fopdt "), "{simc}");
+    let asked = first(&[
+        "--plant",
+        "fopdt",
+        "--algorithm",
+        "simc",
+        "--experiment",
+        "2",
+        "--out",
+        "simc2",
+    ]);
+    assert!(
+        asked.starts_with("seed=1 experiment=2 plant=fopdt "),
+        "{asked}"
+    );
 }

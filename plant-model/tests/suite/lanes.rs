@@ -78,35 +78,51 @@ fn check<T: Scalar + 'static>(preset: &str, gains: &[[f32; 6]; LANES], route: &R
         &mut [plant; LANES],
         route,
     );
-    // The tuner's way on `fopdt`: the controllers and the plants as structures of arrays.
+    let is_f32 = TypeId::of::<T>() == TypeId::of::<f32>();
+    // On f32, the same population as one DualPidLanes (what the tuner runs), twice: the
+    // second episode must start from rest as the first did (the runner resets it).
+    let on_lanes = is_f32.then(|| {
+        let pids = controllers::<f32>(&plant, gains);
+        let mut lanes = DualPidLanes::from_lanes(&pids).unwrap();
+        let first = run_episodes_ae(&mut lanes, &mut [plant; LANES], route);
+        let second = run_episodes_ae(&mut lanes, &mut [plant; LANES], route);
+        (first, second)
+    });
+    // The tuner's way on `fopdt`: the plants as one structure of arrays (and on `f32` the
+    // controllers as one `DualPidLanes`), twice on the same lanes (reset between).
     let soa = match plant {
         AnyPlant::Fopdt(p) => {
             let mut pids = controllers::<T>(&plant, gains);
-            // On `f32` the tuner's controllers are one `DualPidLanes`.
-            let f32_pids = (TypeId::of::<T>() == TypeId::of::<f32>())
-                .then(|| controllers::<f32>(&plant, gains));
+            let f32_pids = is_f32.then(|| controllers::<f32>(&plant, gains));
             let mut lanes = FopdtLanes::from_rest(&[p; LANES]).unwrap();
             Some(match f32_pids.and_then(|p| DualPidLanes::from_lanes(&p)) {
-                Some(mut c) => run_episodes_ae(&mut c, &mut lanes, route),
-                None => run_episodes_ae(&mut pids, &mut lanes, route),
+                Some(mut c) => {
+                    let first = run_episodes_ae(&mut c, &mut lanes, route);
+                    (first, run_episodes_ae(&mut c, &mut lanes, route))
+                }
+                None => {
+                    let first = run_episodes_ae(&mut pids, &mut lanes, route);
+                    (first, run_episodes_ae(&mut pids, &mut lanes, route))
+                }
             })
         }
         _ => None,
     };
     for i in 0..LANES {
         assert_eq!(together[i], alone[i], "{preset} lane {i}: {:?}", gains[i]);
-        if let Some(soa) = soa {
-            assert_eq!(
-                soa[i].linear.to_bits(),
-                ae[i].linear.to_bits(),
-                "{preset} {i}"
-            );
-            assert_eq!(
-                soa[i].angular.to_bits(),
-                ae[i].angular.to_bits(),
-                "{preset} {i}"
-            );
-            assert_eq!(soa[i].diverged, ae[i].diverged, "{preset} lane {i}");
+        let runs = on_lanes.iter().map(|r| ("DualPidLanes", r));
+        for (what, (first, second)) in runs.chain(soa.iter().map(|r| ("FopdtLanes", r))) {
+            for (run, a) in [("first", first[i]), ("second", second[i])] {
+                assert_eq!(
+                    (a.linear.to_bits(), a.angular.to_bits(), a.diverged),
+                    (
+                        ae[i].linear.to_bits(),
+                        ae[i].angular.to_bits(),
+                        ae[i].diverged
+                    ),
+                    "{preset} lane {i}, {what}, {run} episode"
+                );
+            }
         }
         let (a, want) = (ae[i], &alone[i]);
         assert_eq!(

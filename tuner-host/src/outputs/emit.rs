@@ -35,7 +35,7 @@ use std::path::Path;
 /// The two forms of a gains file, chosen by the file name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Form {
-    /// Rust constants (`gains.rs`, any name but `*.h`), for `pid-nostd`.
+    /// Rust constants (`*.rs`), for `pid-nostd`.
     Rust,
     /// A C header (`*.h`), for `pid-nostd-ffi`; `f32` only.
     C,
@@ -48,6 +48,22 @@ impl Form {
             Form::C
         } else {
             Form::Rust
+        }
+    }
+
+    /// The form a gains file written to `path` takes: `*.rs` Rust, `*.h` C; any other
+    /// name is refused (it would otherwise silently get one of the two).
+    ///
+    /// # Errors
+    /// The one-line reason, naming `path`.
+    pub fn for_output(path: &Path) -> Result<Form, String> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("rs") => Ok(Form::Rust),
+            Some("h") => Ok(Form::C),
+            _ => Err(format!(
+                "{}: a gains file is named `*.rs` (Rust constants for pid-nostd) or `*.h` (a C header for pid-nostd-ffi)",
+                path.display()
+            )),
         }
     }
 
@@ -253,10 +269,46 @@ mod tests {
     }
 
     #[test]
-    fn rejects_a_hand_edit() {
-        let text = render(&sample()).replace("0.123, ", "0.1230, ");
+    fn rejects_a_hand_edit_naming_the_first_line_that_differs() {
+        let rendered = render(&sample());
+        // The line of the edit, counted from 1 as an editor does (well past the first).
+        let edited = 1 + rendered
+            .lines()
+            .position(|l| l.contains("0.123, "))
+            .expect("the linear kp literal");
+        assert!(edited > 5, "line {edited}");
+        let text = rendered.replace("0.123, ", "0.1230, ");
         let err = parse(&text).expect_err("edited file");
-        assert!(err.0.contains("line"), "{err}");
+        assert!(
+            err.0
+                .contains(&format!("(first difference at line {edited})")),
+            "{err}"
+        );
+        // A line end changed (an editor's CRLF) or the last newline dropped: the line it
+        // is on, said to be its end.
+        let kp_line = rendered.lines().nth(edited - 1).expect("the edited line");
+        let crlf = rendered.replace(&format!("{kp_line}\n"), &format!("{kp_line}\r\n"));
+        let err = parse(&crlf).expect_err("CRLF line");
+        assert!(
+            err.0.contains(&format!(
+                "(first difference at line {edited}: its line end;"
+            )),
+            "{err}"
+        );
+        let lines = rendered.lines().count();
+        let err = parse(rendered.trim_end_matches('\n')).expect_err("no last newline");
+        assert!(
+            err.0
+                .contains(&format!("(first difference at line {lines}: its line end;")),
+            "{err}"
+        );
+        // A line added after the end: the first line the emitted file does not have.
+        let err = parse(&format!("{rendered}// added by hand\n")).expect_err("appended");
+        assert!(
+            err.0
+                .contains(&format!("(first difference at line {})", lines + 1)),
+            "{err}"
+        );
         assert!(parse("fn main() {}").is_err());
         let truncated: String = render(&sample())
             .lines()
