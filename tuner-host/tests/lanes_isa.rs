@@ -9,7 +9,7 @@
     clippy::panic
 )]
 
-use plant_model::{AnyPlant, Route};
+use plant_model::{AnyPlant, Fopdt, FopdtParams, Route};
 use tuner_host::evaluation::lanes::{fitness_from_rest_on, LaneIsa};
 use tuner_host::evaluation::{ClosedLoop, ScalarKind};
 use tuner_host::genome::{Fitness, Genome};
@@ -58,8 +58,26 @@ fn avx2_lanes_equal_the_baseline_lanes_and_lone_episodes_bit_for_bit() {
     }
     let route = Route::train();
     let (mut values, mut distinct) = (0, std::collections::HashSet::new());
-    for name in AnyPlant::PRESETS {
-        let plant = AnyPlant::preset(name).unwrap();
+    // Every preset, and FOPDTs the presets are not: `loud` (gain 10⁷, so saturating lanes
+    // diverge beside healthy ones), a fractional dead time of 2.5 samples and the longest
+    // history (62.5 samples), which a --plant-config can ask for.
+    let fopdt = |gain: f32, dead_time_s: f32| {
+        let p = FopdtParams {
+            gain,
+            dead_time_s,
+            ..FopdtParams::default()
+        };
+        AnyPlant::Fopdt(Fopdt::new(p, p).unwrap())
+    };
+    let mut plants: Vec<(&str, AnyPlant)> = AnyPlant::PRESETS
+        .iter()
+        .map(|name| (*name, AnyPlant::preset(name).unwrap()))
+        .collect();
+    plants.push(("loud", fopdt(1.0e7, 0.04)));
+    plants.push(("fraction", fopdt(1.0, 0.05)));
+    plants.push(("longest", fopdt(1.0, 1.25)));
+    let mut diverged = 0;
+    for (name, plant) in plants {
         for scalar in [ScalarKind::F32, ScalarKind::I16f16] {
             let closed_loop = ClosedLoop::new(plant, scalar);
             for (seed, n) in [(1, 23), (2, 8), (3, 4), (4, 3), (5, 2), (6, 1)] {
@@ -82,10 +100,16 @@ fn avx2_lanes_equal_the_baseline_lanes_and_lone_episodes_bit_for_bit() {
                 );
                 assert_eq!(bits(&baseline), bits(&lone), "{what}: lanes against lone");
                 values += lone.len();
+                diverged += lone
+                    .iter()
+                    .filter(|f| f.linear >= 1.0e5 || f.angular >= 1.0e5)
+                    .count();
                 distinct.extend(bits(&lone));
             }
         }
     }
+    // Diverged lanes were among them (their hand-over and scoring blends ran).
+    assert!(diverged > 0, "no lane diverged");
     // Not a comparison of constants: nearly every genome scores differently.
     assert!(
         distinct.len() * 10 > values * 9,

@@ -5,6 +5,7 @@
 mod closed_form;
 mod conditions;
 mod husky;
+mod lane_traits;
 mod lanes;
 mod linear_presets;
 mod metrics;
