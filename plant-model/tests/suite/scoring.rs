@@ -279,3 +279,47 @@ fn a_step_within_a_millionth_of_the_measurement_is_measured_by_the_setpoint_chan
     let s = step_of(-1.0, 2e-6, &[0.0, 4e-6, 2e-6, 2e-6]);
     assert!((s.overshoot_pct - 100.0).abs() < 0.01, "{s:?}");
 }
+
+/// The AE runner (`run_episodes_ae`, what a search uses) scores a scripted lane as the
+/// full runner does, bit for bit, in the two places its own code decides: a diverged lane
+/// counted as `r + DIVERGED_ERROR` at a setpoint where `f32` rounding makes that differ
+/// from `r − DIVERGED_ERROR` (900 000.3: |r − (r + 10⁶)| is 999 999.94, not 10⁶), and a
+/// measurement that goes bad only on the last step (never scored, still `diverged`).
+#[test]
+fn the_ae_runner_scores_divergence_as_the_full_runner() {
+    let ae_of = |script: Vec<Twist<f32>>, route: &Route| {
+        let full = run_episode(&mut p_one(), &mut Scripted::new(script.clone()), route);
+        let mut controllers = [p_one(), p_one()];
+        let mut plants = [Scripted::new(script.clone()), Scripted::new(script)];
+        let [ae, twin] = plant_model::run_episodes_ae(&mut controllers, &mut plants, route);
+        assert_eq!(
+            (ae.linear.to_bits(), ae.angular.to_bits(), ae.diverged),
+            (twin.linear.to_bits(), twin.angular.to_bits(), twin.diverged)
+        );
+        (full, ae)
+    };
+    // Diverged from the first step on: one sample at 0 (y_0 = 0 scores 0), then one at a
+    // large setpoint, scored as diverged (a longer sum would round the difference away).
+    let r = 900_000.3_f32;
+    let route = Route::new(&[Segment::step(0.02, 0.0, 0.0), Segment::step(0.02, r, 0.0)]).unwrap();
+    assert_eq!(route.len(), 2);
+    let (full, ae) = ae_of(vec![Twist::new(f32::NAN, 0.0)], &route);
+    assert!(full.diverged && ae.diverged);
+    assert_eq!(ae.linear.to_bits(), full.linear.ae.to_bits());
+    assert_eq!(ae.angular.to_bits(), full.angular.ae.to_bits());
+    let per_sample = (r - (r + DIVERGED_ERROR)).abs();
+    assert_ne!(
+        per_sample, DIVERGED_ERROR,
+        "the setpoint must tell + from −"
+    );
+    assert_eq!(ae.linear, per_sample / 2.0);
+
+    // Bad only on the last step: y_10 of a 10-sample route.
+    let route = Route::new(&[Segment::step(0.2, 0.5, 0.0)]).unwrap();
+    let mut script = vec![Twist::new(0.1, 0.0); 9];
+    script.push(Twist::new(f32::NAN, 0.0));
+    let (full, ae) = ae_of(script, &route);
+    assert!(full.diverged, "the full runner calls it diverged");
+    assert!(ae.diverged, "so does the AE runner");
+    assert_eq!(ae.linear.to_bits(), full.linear.ae.to_bits());
+}
