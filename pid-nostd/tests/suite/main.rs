@@ -12,5 +12,6 @@ mod missing_and_rates;
 mod properties_f32;
 mod properties_fixed;
 mod sample_time_messages;
+mod scalar_ops;
 mod sizes;
 mod windup_and_edges;
