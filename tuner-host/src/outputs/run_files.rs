@@ -3,6 +3,7 @@
 
 use super::atomic::{self, OutputError};
 use super::emit::{self, GainsFile, Provenance};
+use super::float_text;
 use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
@@ -105,8 +106,9 @@ pub fn write_step_csv(path: &Path, samples: &[Sample]) -> Result<(), OutputError
             let mut row = [Field::default(); 7];
             let [t, values @ ..] = &mut row;
             let _ = write!(t, "{:.2}", s.t_s);
+            let mut buffer = ryu::Buffer::new();
             for (field, v) in values.iter_mut().zip(signals) {
-                let _ = write!(field, "{v:?}");
+                let _ = float_text::write_debug_f32(field, &mut buffer, v);
             }
             row
         }),
@@ -171,7 +173,7 @@ pub fn write_outputs(
             .map(move |(ii, (genome, fit))| {
                 // Formatted into fields on the stack: a population of 2000 over 10
                 // generations is 240 000 numbers, and a String for each was a tenth of
-                // the run. The same text as `format!("{v:?}")`.
+                // the run. The same text as `format!("{v:?}")` (float_text).
                 let scores = [
                     fit.linear,
                     fit.angular,
@@ -183,8 +185,9 @@ pub fn write_outputs(
                 let [generation, individual, values @ ..] = &mut row;
                 let _ = write!(generation, "{gi}");
                 let _ = write!(individual, "{ii}");
+                let mut buffer = ryu::Buffer::new();
                 for (field, v) in values.iter_mut().zip(numbers) {
-                    let _ = write!(field, "{v:?}");
+                    let _ = float_text::write_debug_f32(field, &mut buffer, v);
                 }
                 row
             })
