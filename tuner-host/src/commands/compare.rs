@@ -330,6 +330,7 @@ pub fn write(
     let budget = usize::try_from(budget).unwrap_or(usize::MAX);
     output::write_csv(
         &dir.join("compare.csv"),
+        output::Durability::Synced,
         &COMPARE_HEADER,
         rows.iter().map(|r| {
             let mut row = vec![
@@ -368,7 +369,7 @@ pub fn write(
             row
         }),
     )?;
-    output::write_text(&dir.join("compare.md"), md)
+    output::write_text(&dir.join("compare.md"), output::Durability::Synced, md)
 }
 
 /// The `compare` subcommand.

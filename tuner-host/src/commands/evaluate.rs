@@ -135,7 +135,8 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         );
     }
     if let Some(path) = &args.csv {
-        run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
+        run_files::write_step_csv(path, output::Durability::Synced, &samples)
+            .map_err(Failure::new)?;
     }
     print_stdout(&text)?;
     Ok(0)

@@ -8,7 +8,7 @@ use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
 use crate::identify::log::{Log, Topics};
 use crate::identify::{self, ModelKind};
-use crate::outputs::atomic::{check_writable_file, write_text};
+use crate::outputs::atomic::{check_writable_file, write_text, Durability};
 use crate::outputs::plot;
 use clap::Args;
 use std::path::PathBuf;
@@ -83,9 +83,14 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         log = identify::one_line(args.log.display().to_string()),
         out = identify::one_line(args.out.display().to_string()),
     );
-    write_text(&args.out, &format!("{header}{}", id.toml)).map_err(Failure::new)?;
+    write_text(
+        &args.out,
+        Durability::Synced,
+        &format!("{header}{}", id.toml),
+    )
+    .map_err(Failure::new)?;
     if let Some(svg) = svg {
-        write_text(&figure, &svg).map_err(Failure::new)?;
+        write_text(&figure, Durability::Synced, &svg).map_err(Failure::new)?;
     }
     print_stdout(&format!(
         "{}plant={} config={}\n",

@@ -7,7 +7,7 @@ use crate::evaluation::objective::ObjectiveArgs;
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::failure::{print_stdout, Failure};
-use crate::outputs::atomic as output;
+use crate::outputs::atomic::{self as output, Durability};
 use crate::outputs::{emit, report, run_files};
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
@@ -279,6 +279,13 @@ pub fn command_with(
     }
     let reporter = ClosedLoop::new(plant, args.scalar);
     let mut own: Box<dyn Objective + Send>;
+    // An offline run's files are written again byte for byte by its command and seed; a
+    // live run's (its candidates scored on a robot) are not, so they are synced.
+    let durability = if external.is_some() {
+        Durability::Synced
+    } else {
+        Durability::Reproducible
+    };
     let (stop, objective): (Arc<AtomicBool>, &mut (dyn Objective + Send)) = match external {
         Some(e) => (e.stop, e.objective),
         None => {
@@ -344,7 +351,8 @@ pub fn command_with(
         &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
     );
     let refused = args.strict && !verdict.warnings.is_empty();
-    run_files::write_outputs(&out, &settings, &reporter, &result).map_err(Failure::new)?;
+    run_files::write_outputs(&out, durability, &settings, &reporter, &result)
+        .map_err(Failure::new)?;
     let run = report::Run {
         settings: &settings,
         plant: args.plant.name(),
@@ -352,7 +360,7 @@ pub fn command_with(
         result: &result,
         verdict: &verdict,
     };
-    report::write(&out, &run, &reporter, args.plot).map_err(Failure::new)?;
+    report::write(&out, durability, &run, &reporter, args.plot).map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
     let emit = args
         .emit

@@ -1,6 +1,7 @@
 //! Files a run writes: every one through a temporary file in the target directory that is
-//! synced and then renamed over the target, so a reader (or a crash, or Ctrl-C) never sees
-//! a half-written file.
+//! renamed over the target, so a reader (or a crash of the tuner, or Ctrl-C) never sees a
+//! half-written file; and, unless it can be made again by its command line, synced to the
+//! disk before the rename, so that it also survives a power loss ([`Durability`]).
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -62,13 +63,31 @@ fn parent_dir(path: &Path) -> PathBuf {
     }
 }
 
+/// Whether a file is synced to the disk before it is renamed into place. Either way the
+/// rename is atomic: a reader, Ctrl-C or a crash of the tuner sees the old file or the
+/// whole new one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Durability {
+    /// Synced first (`fsync`): once the call returns, the file survives a power loss or an
+    /// OS crash. For what cannot be made again from a command line: gains files, an
+    /// identified plant, recorded episodes and bags, a live run's files, comparisons.
+    Synced,
+    /// Renamed without a sync: a power loss within the OS's write-back delay may lose the
+    /// file or leave it empty. For the files of an offline run (`generations.csv`,
+    /// `summary.*`, `step_*.csv`, `report.md`, figures), which its command and seed, in
+    /// `report.md`, write again byte for byte. A sync per file was a tenth of a short run
+    /// (experiment 3 on `fopdt`: 6 syncs, 1.5 ms on an idle disk and 5 ms or more on a busy
+    /// one, against 10 ms of computing), for no file that could not be had again.
+    Reproducible,
+}
+
 /// Writes `path` atomically: `fill` writes into a temporary sibling file, which is flushed,
-/// synced and renamed over `path`. On any error the temporary file is removed and `path`
-/// is untouched.
+/// synced if `durability` says so, and renamed over `path`. On any error the temporary file
+/// is removed and `path` is untouched.
 ///
 /// # Errors
 /// Creating, writing, syncing or renaming failed, or `fill` failed.
-pub fn write_atomic<F>(path: &Path, fill: F) -> Result<(), OutputError>
+pub fn write_atomic<F>(path: &Path, durability: Durability, fill: F) -> Result<(), OutputError>
 where
     F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 {
@@ -80,10 +99,13 @@ where
     let tmp = parent_dir(path).join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let file = File::create(&tmp)?;
-        let mut w = BufWriter::new(file);
+        // 64 KiB a write: generations.csv of experiment 3 is 230 KB.
+        let mut w = BufWriter::with_capacity(1 << 16, file);
         fill(&mut w)?;
         w.flush()?;
-        w.get_ref().sync_all()?;
+        if durability == Durability::Synced {
+            w.get_ref().sync_all()?;
+        }
         drop(w);
         fs::rename(&tmp, path)
     })();
@@ -98,21 +120,26 @@ where
 ///
 /// # Errors
 /// As [`write_atomic`].
-pub fn write_text(path: &Path, text: &str) -> Result<(), OutputError> {
-    write_atomic(path, |w| w.write_all(text.as_bytes()))
+pub fn write_text(path: &Path, durability: Durability, text: &str) -> Result<(), OutputError> {
+    write_atomic(path, durability, |w| w.write_all(text.as_bytes()))
 }
 
 /// Writes a CSV file atomically: `header`, then `rows`, through the `csv` crate.
 ///
 /// # Errors
 /// As [`write_atomic`].
-pub fn write_csv<R, I>(path: &Path, header: &[&str], rows: I) -> Result<(), OutputError>
+pub fn write_csv<R, I>(
+    path: &Path,
+    durability: Durability,
+    header: &[&str],
+    rows: I,
+) -> Result<(), OutputError>
 where
     I: IntoIterator<Item = R>,
     R: IntoIterator,
     R::Item: AsRef<[u8]>,
 {
-    write_atomic(path, |w| {
+    write_atomic(path, durability, |w| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(header)?;
         for row in rows {
@@ -137,22 +164,29 @@ mod tests {
 
     #[test]
     fn a_failed_fill_leaves_the_old_file_and_no_temporary() {
-        let dir = tempfile::tempdir().expect("tempdir");
-        let path = dir.path().join("a.csv");
-        write_text(&path, "old").expect("first write");
-        let result = write_atomic(&path, |w| {
-            w.write_all(b"half")?;
-            Err(io::Error::other("boom"))
-        });
-        assert!(result.is_err());
-        assert_eq!(fs::read_to_string(&path).expect("read"), "old");
-        assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 1);
+        for durability in [Durability::Synced, Durability::Reproducible] {
+            let dir = tempfile::tempdir().expect("tempdir");
+            let path = dir.path().join("a.csv");
+            write_text(&path, durability, "old").expect("first write");
+            let result = write_atomic(&path, durability, |w| {
+                w.write_all(b"half")?;
+                Err(io::Error::other("boom"))
+            });
+            assert!(result.is_err());
+            assert_eq!(fs::read_to_string(&path).expect("read"), "old");
+            assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 1);
+            write_text(&path, durability, "new").expect("second write");
+            assert_eq!(fs::read_to_string(&path).expect("read"), "new");
+            assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 1);
+        }
     }
 
     #[test]
     fn refuses_a_directory_or_a_missing_parent() {
         let dir = tempfile::tempdir().expect("tempdir");
-        assert!(write_text(dir.path(), "x").is_err());
-        assert!(write_text(&dir.path().join("no/such/file"), "x").is_err());
+        for durability in [Durability::Synced, Durability::Reproducible] {
+            assert!(write_text(dir.path(), durability, "x").is_err());
+            assert!(write_text(&dir.path().join("no/such/file"), durability, "x").is_err());
+        }
     }
 }

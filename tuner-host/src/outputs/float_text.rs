@@ -109,8 +109,18 @@ mod tests {
                 }
             }
         }
-        // Ties: values halfway between two shortest digit strings.
-        for v in [23.132_812_5f32, 0.5, 0.25, 0.125, 1.5, 2.5, 1234.5, 0.000_122_070_31] {
+        // Ties: values halfway between two shortest digit strings (23 + 17/128 =
+        // 23.1328125, the one seen in a run), and short expansions (2^-13).
+        for v in [
+            23.0 + 17.0 / 128.0,
+            0.5,
+            0.25,
+            0.125,
+            1.5,
+            2.5,
+            1234.5,
+            1.0 / 8192.0f32,
+        ] {
             check(v, &mut buffer, &mut text);
             check(-v, &mut buffer, &mut text);
         }

@@ -49,12 +49,18 @@ use std::path::Path;
 /// The first figure that could not be drawn or written.
 pub fn write_run_figures(
     dir: &Path,
+    durability: output::Durability,
     closed_loop: &ClosedLoop,
     result: &RunResult,
 ) -> Result<(), PlotError> {
-    output::write_text(&dir.join("params.svg"), &params_svg(&result.history)?)?;
+    output::write_text(
+        &dir.join("params.svg"),
+        durability,
+        &params_svg(&result.history)?,
+    )?;
     output::write_text(
         &dir.join("ae.svg"),
+        durability,
         &ae_svg(&result.history, result.selection)?,
     )?;
     let (train_route, test_route) = (Route::train(), Route::test());
@@ -79,6 +85,6 @@ pub fn write_run_figures(
             samples: &test_samples,
         },
     )?;
-    output::write_text(&dir.join("step.svg"), &svg)?;
+    output::write_text(&dir.join("step.svg"), durability, &svg)?;
     Ok(())
 }

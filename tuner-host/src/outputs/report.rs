@@ -163,12 +163,13 @@ pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) 
 /// The first file that could not be drawn or written.
 pub fn write(
     dir: &Path,
+    durability: output::Durability,
     run: &Run<'_>,
     closed_loop: &ClosedLoop,
     plot: bool,
 ) -> Result<(), PlotError> {
     if plot {
-        plot::write_run_figures(dir, closed_loop, run.result)?;
+        plot::write_run_figures(dir, durability, closed_loop, run.result)?;
     }
     let mut steps = Vec::new();
     for (name, route) in [("train", Route::train()), ("test", Route::test())] {
@@ -179,6 +180,10 @@ pub fn write(
         }
     }
     let steps: Vec<(&str, &EpisodeReport)> = steps.iter().map(|(n, r)| (*n, r)).collect();
-    output::write_text(&dir.join("report.md"), &markdown(run, &steps, plot))?;
+    output::write_text(
+        &dir.join("report.md"),
+        durability,
+        &markdown(run, &steps, plot),
+    )?;
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! The files of a run's output directory (`generations.csv`, `summary.csv`, `summary.md`,
 //! `step_train.csv`, `step_test.csv`, SPEC §5) and the gains file's contents.
 
-use super::atomic::{self, OutputError};
+use super::atomic::{self, Durability, OutputError};
 use super::emit::{self, GainsFile, Provenance};
 use super::float_text;
 use crate::evaluation::ClosedLoop;
@@ -10,6 +10,7 @@ use crate::run::{RunResult, RunSettings};
 use crate::verdict::Verdict;
 use plant_model::{Route, Sample};
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::Path;
 
 /// One CSV field formatted in place, with room for any `usize`, any `f32` in `{:?}` form
@@ -88,9 +89,14 @@ pub const STEP_HEADER: [&str; 7] = [
 ///
 /// # Errors
 /// As [`atomic::write_atomic`].
-pub fn write_step_csv(path: &Path, samples: &[Sample]) -> Result<(), OutputError> {
+pub fn write_step_csv(
+    path: &Path,
+    durability: Durability,
+    samples: &[Sample],
+) -> Result<(), OutputError> {
     atomic::write_csv(
         path,
+        durability,
         &STEP_HEADER,
         samples.iter().map(|s| {
             // Time on the 50 Hz grid (0.02 s), printed as such rather than as the f32
@@ -155,44 +161,51 @@ pub fn summary_markdown(experiment: u8, result: &RunResult) -> String {
 }
 
 /// Writes `generations.csv`, `summary.csv`, `summary.md`, `step_train.csv` and
-/// `step_test.csv` into `dir` (created if needed).
+/// `step_test.csv` into `dir` (created if needed), each with `durability`.
 ///
 /// # Errors
 /// The first file that could not be written.
 pub fn write_outputs(
     dir: &Path,
+    durability: Durability,
     settings: &RunSettings,
     closed_loop: &ClosedLoop,
     result: &RunResult,
 ) -> Result<(), OutputError> {
     atomic::create_dir(dir)?;
-    let rows = result.history.iter().enumerate().flat_map(|(gi, gen)| {
-        gen.individuals
-            .iter()
-            .enumerate()
-            .map(move |(ii, (genome, fit))| {
-                // Formatted into fields on the stack: a population of 2000 over 10
-                // generations is 240 000 numbers, and a String for each was a tenth of
-                // the run. The same text as `format!("{v:?}")` (float_text).
-                let scores = [
-                    fit.linear,
-                    fit.angular,
-                    gen.best_so_far.linear,
-                    gen.best_so_far.angular,
-                ];
-                let numbers = genome.0.iter().map(|&v| v as f32).chain(scores);
-                let mut row = [Field::default(); 12];
-                let [generation, individual, values @ ..] = &mut row;
-                let _ = write!(generation, "{gi}");
-                let _ = write!(individual, "{ii}");
-                let mut buffer = ryu::Buffer::new();
-                for (field, v) in values.iter_mut().zip(numbers) {
-                    let _ = float_text::write_debug_f32(field, &mut buffer, v);
+    // 12 numbers a row, 240 000 at a population of 2000 over 10 generations: written as
+    // they are formatted, into one line buffer, in the `{:?}` text (float_text). Every
+    // field is a number (digits, `.`, `-`, `e`, `NaN`, `inf`) and every header name a
+    // plain word, so nothing is quoted: the bytes the csv writer wrote, without its
+    // per-field work or a row of fields moved through an iterator (a fifth of the file's
+    // cost). A generation's best so far is the same on each of its rows: formatted once.
+    atomic::write_atomic(&dir.join("generations.csv"), durability, |w| {
+        let mut line = GENERATIONS_HEADER.join(",");
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
+        let mut buffer = ryu::Buffer::new();
+        let mut best = String::new();
+        for (gi, gen) in result.history.iter().enumerate() {
+            best.clear();
+            for v in [gen.best_so_far.linear, gen.best_so_far.angular] {
+                best.push(',');
+                let _ = float_text::write_debug_f32(&mut best, &mut buffer, v);
+            }
+            for (ii, (genome, fit)) in gen.individuals.iter().enumerate() {
+                line.clear();
+                let _ = write!(line, "{gi},{ii}");
+                let numbers = genome.0.iter().map(|&v| v as f32);
+                for v in numbers.chain([fit.linear, fit.angular]) {
+                    line.push(',');
+                    let _ = float_text::write_debug_f32(&mut line, &mut buffer, v);
                 }
-                row
-            })
-    });
-    atomic::write_csv(&dir.join("generations.csv"), &GENERATIONS_HEADER, rows)?;
+                line.push_str(&best);
+                line.push('\n');
+                w.write_all(line.as_bytes())?;
+            }
+        }
+        Ok(())
+    })?;
     let summary_rows = Channel::BOTH.map(|channel| {
         let g = result.best.gains(channel);
         vec![
@@ -207,6 +220,7 @@ pub fn write_outputs(
     });
     atomic::write_csv(
         &dir.join("summary.csv"),
+        durability,
         &[
             "experiment",
             "channel",
@@ -220,6 +234,7 @@ pub fn write_outputs(
     )?;
     atomic::write_text(
         &dir.join("summary.md"),
+        durability,
         &format!(
             "{}\nseed {}, {}, {} generations of {}\n",
             summary_markdown(settings.experiment, result),
@@ -239,7 +254,7 @@ pub fn write_outputs(
             .step_response(&result.config, &route)
             .map(|(_, s)| s)
             .unwrap_or_default();
-        write_step_csv(&dir.join(name), &samples)?;
+        write_step_csv(&dir.join(name), durability, &samples)?;
     }
     Ok(())
 }
@@ -249,7 +264,7 @@ pub fn write_outputs(
 /// # Errors
 /// As [`atomic::write_atomic`].
 pub fn write_gains(path: &Path, file: &GainsFile) -> Result<(), OutputError> {
-    atomic::write_text(path, &emit::Form::of(path).render(file))
+    atomic::write_text(path, Durability::Synced, &emit::Form::of(path).render(file))
 }
 
 #[cfg(test)]

@@ -136,7 +136,7 @@ impl Bag {
     pub fn write(mut self, path: &Path) -> Result<(), BagError> {
         self.writer.finish()?;
         let bytes = self.writer.into_inner().into_inner();
-        output::write_atomic(path, |w| w.write_all(&bytes))?;
+        output::write_atomic(path, output::Durability::Synced, |w| w.write_all(&bytes))?;
         Ok(())
     }
 }

@@ -93,7 +93,8 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     // The episode finished (completed or aborted): its log and step response are written.
     write_log(&mut episode, args.log.as_deref())?;
     if let Some(path) = &args.csv {
-        run_files::write_step_csv(path, &samples).map_err(Failure::new)?;
+        run_files::write_step_csv(path, output::Durability::Synced, &samples)
+            .map_err(Failure::new)?;
     }
     if episode.end == End::Aborted {
         return Err(Failure::new(format!(

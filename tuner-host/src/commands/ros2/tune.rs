@@ -290,8 +290,13 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     // Whatever happened, the finished episodes are on disk.
     if !live.rows.is_empty() {
         output::create_dir(&out).map_err(Failure::new)?;
-        output::write_csv(&out.join("episodes.csv"), &EPISODE_HEADER, &live.rows)
-            .map_err(Failure::new)?;
+        output::write_csv(
+            &out.join("episodes.csv"),
+            output::Durability::Synced,
+            &EPISODE_HEADER,
+            &live.rows,
+        )
+        .map_err(Failure::new)?;
     }
     if let Some(e) = live.log_error.take() {
         return Err(e);

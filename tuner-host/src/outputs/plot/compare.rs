@@ -156,6 +156,6 @@ pub fn compare_svg_string(rows: &[(String, f32)]) -> Result<String, PlotError> {
 /// # Errors
 /// Drawing failed, or the file could not be written.
 pub fn compare_svg(path: &Path, rows: &[(String, f32)]) -> Result<(), PlotError> {
-    output::write_text(path, &compare_svg_string(rows)?)?;
+    output::write_text(path, output::Durability::Synced, &compare_svg_string(rows)?)?;
     Ok(())
 }

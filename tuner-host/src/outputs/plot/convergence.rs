@@ -130,6 +130,10 @@ pub fn convergence_svg(
     curves: &[ConvergenceCurve],
     markers: &[ConvergenceMarker],
 ) -> Result<(), PlotError> {
-    output::write_text(path, &convergence_svg_string(curves, markers)?)?;
+    output::write_text(
+        path,
+        output::Durability::Synced,
+        &convergence_svg_string(curves, markers)?,
+    )?;
     Ok(())
 }
