@@ -279,13 +279,8 @@ pub fn command_with(
     }
     let reporter = ClosedLoop::new(plant, args.scalar);
     let mut own: Box<dyn Objective + Send>;
-    // An offline run's files are written again byte for byte by its command and seed; a
-    // live run's (its candidates scored on a robot) are not, so they are synced.
-    let durability = if external.is_some() {
-        Durability::Synced
-    } else {
-        Durability::Reproducible
-    };
+    // A live run's candidates are scored on a robot: its files cannot be made again.
+    let live = external.is_some();
     let (stop, objective): (Arc<AtomicBool>, &mut (dyn Objective + Send)) = match external {
         Some(e) => (e.stop, e.objective),
         None => {
@@ -317,6 +312,7 @@ pub fn command_with(
         b.div_ceil(population.max(1)).min(generations)
     });
     let bar = progress_bar(bar_total as u64, args.quiet);
+    let started = std::time::Instant::now();
     let result = pool.install(|| {
         run::run_with(
             &settings,
@@ -351,6 +347,15 @@ pub fn command_with(
         &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
     );
     let refused = args.strict && !verdict.warnings.is_empty();
+    // An offline run that ran to its end is written again byte for byte by its command and
+    // seed (in report.md): its files are renamed into place unsynced, unless it took a
+    // second or more to compute, against milliseconds for the syncs. A live run, an
+    // interrupted one (the command line would run it to its end) and a long one are synced.
+    let durability = if live || result.interrupted || started.elapsed().as_secs_f64() >= 1.0 {
+        Durability::Synced
+    } else {
+        Durability::Reproducible
+    };
     run_files::write_outputs(&out, durability, &settings, &reporter, &result)
         .map_err(Failure::new)?;
     let run = report::Run {

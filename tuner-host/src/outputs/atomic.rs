@@ -68,16 +68,20 @@ fn parent_dir(path: &Path) -> PathBuf {
 /// whole new one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Durability {
-    /// Synced first (`fsync`): once the call returns, the file survives a power loss or an
-    /// OS crash. For what cannot be made again from a command line: gains files, an
-    /// identified plant, recorded episodes and bags, a live run's files, comparisons.
+    /// Synced (`fsync` of the file before the rename, of its directory after): once the
+    /// call returns, the file survives a power loss or an OS crash. The default: gains
+    /// files, an identified plant, recorded episodes and bags, a live, interrupted or long
+    /// run's files; and `compare`'s and `evaluate --csv`'s, which could be made again but
+    /// whose syncs cost little beside their runs. (A directory made for the file by
+    /// [`create_dir`] is not synced into its parent: after a power loss a new run
+    /// directory may be gone as a whole, never half there.)
     Synced,
     /// Renamed without a sync: a power loss within the OS's write-back delay may lose the
-    /// file or leave it empty. For the files of an offline run (`generations.csv`,
-    /// `summary.*`, `step_*.csv`, `report.md`, figures), which its command and seed, in
-    /// `report.md`, write again byte for byte. A sync per file was a tenth of a short run
-    /// (experiment 3 on `fopdt`: 6 syncs, 1.5 ms on an idle disk and 5 ms or more on a busy
-    /// one, against 10 ms of computing), for no file that could not be had again.
+    /// file or leave it empty. For the files of a short offline run that ran to its end
+    /// (`generations.csv`, `summary.*`, `step_*.csv`, `report.md`, figures), which its
+    /// command and seed, in `report.md`, write again byte for byte, in less than a second.
+    /// A sync per file was a tenth of such a run (experiment 3 on `fopdt`: 6 syncs, 1.5 ms
+    /// on an idle disk and 5 ms or more on a busy one, against 10 ms of computing).
     Reproducible,
 }
 
@@ -107,11 +111,24 @@ where
             w.get_ref().sync_all()?;
         }
         drop(w);
-        fs::rename(&tmp, path)
+        fs::rename(&tmp, path)?;
+        if durability == Durability::Synced {
+            sync_dir(&parent_dir(path))?;
+        }
+        Ok(())
     })();
     if let Err(e) = result {
         let _ = fs::remove_file(&tmp);
         return Err(err(path, e));
+    }
+    Ok(())
+}
+
+/// Syncs a directory, so that a rename or a new name in it survives a power loss (Unix: a
+/// directory opened read-only can be synced; elsewhere there is nothing to do).
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    if cfg!(unix) {
+        File::open(dir)?.sync_all()?;
     }
     Ok(())
 }

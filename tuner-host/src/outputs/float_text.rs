@@ -6,9 +6,10 @@
 //! Both `core` and [ryu] print the shortest digits that read back as the same `f32`, the
 //! closest to it of those. They differ in two things:
 //! - where they switch to an exponent: `core` below 10⁻⁴ and from 10¹⁶ on (by value), ryu
-//!   below 10⁻⁶ and from 10¹³ on (by the decimal exponent of those digits). Between 10⁻⁴
-//!   and 10¹² both lay the digits out the same way (`0.0001`, `12.5`, `1.0`,
-//!   `12340000000.0`, a `-` in front; zero too, `-0.0` included);
+//!   below 10⁻⁶ and from 10¹³ on (by the decimal exponent of those digits). From 10⁻⁴ to
+//!   2²⁴ (16 777 216: the rest are integers, few in these files) both lay the digits out
+//!   the same way (`0.0001`, `12.5`, `1.0`, `16777215.0`, a `-` in front; zero too, `-0.0`
+//!   included);
 //! - a tie, where the value lies exactly halfway between the two closest shortest digit
 //!   strings: `core` takes the one farther from zero, ryu the even one (23.1328125, an
 //!   `f32`: `core` writes 23.132813, ryu 23.132812). The value must then end one decimal
@@ -24,17 +25,17 @@
 
 use std::fmt::{self, Write};
 
-/// Where ryu's layout is `core`'s: `1e-4 <= |v| < 1e12`, or zero. Up to 10¹² and not
-/// 10¹³: near 10¹³ the shortest digits of a value below it may round up to `1e13`, which
-/// ryu lays out with an exponent and `core` does not.
+/// Where ryu's text is taken if no tie can be: `1e-4 <= |v| < 2²⁴`, or zero. Both lay out
+/// such values alike; from 2²⁴ on every `f32` is an integer, left to `core`.
 fn same_layout(v: f32) -> bool {
     let a = v.abs();
-    (1e-4..1e12).contains(&a) || a == 0.0
+    (1e-4..16_777_216.0).contains(&a) || a == 0.0
 }
 
-/// Whether the exact decimal expansion of `v` (finite, nonzero, normal) is at most 10
-/// significant digits, so that its shortest digits may end at a tie.
+/// Whether the shortest digits of `v` (normal, below 2²⁴) may end at a tie: its exact
+/// decimal expansion has at most 10 significant digits.
 fn may_tie(v: f32) -> bool {
+    debug_assert!(v.is_normal() && v.abs() < 16_777_216.0);
     let bits = v.to_bits() & 0x7fff_ffff;
     // v = m · 2^e, m odd.
     let m = (bits & 0x007f_ffff) | 0x0080_0000;
@@ -42,9 +43,9 @@ fn may_tie(v: f32) -> bool {
     let m = u64::from(m >> zeros);
     let e = i64::from(bits >> 23) - 150 + i64::from(zeros);
     if e >= 0 {
-        // An integer: below 2²⁴ every one is an `f32` and its shortest digits are itself
-        // (no rounding, no tie); above, leave it to `core`.
-        return v.abs() >= 16_777_216.0;
+        // An integer below 2²⁴: every one is an `f32` and its shortest digits are itself
+        // (any shorter string is at least 1 away, more than half a step): no tie.
+        return false;
     }
     // m · 2^e = m · 5^-e · 10^e: the significant digits are those of m · 5^-e (odd, so
     // no trailing zero), at least 5^15 > 10^10 from -e = 15 on.
@@ -151,14 +152,14 @@ mod tests {
         }
     }
 
-    /// Every `f32` where ryu's text is taken (0.89 billion, minutes in a release build).
+    /// Every `f32` where ryu's text may be taken (0.63 billion, minutes in a release build).
     #[test]
     #[ignore = "minutes: run with --release -- --ignored"]
     fn every_value_in_the_range_is_the_text_of_core() {
         let mut buffer = ryu::Buffer::new();
         let mut text = String::new();
         let lo = 1e-4f32.to_bits();
-        let hi = 1e12f32.to_bits();
+        let hi = 16_777_216f32.to_bits();
         for bits in lo..hi {
             for v in [f32::from_bits(bits), -f32::from_bits(bits)] {
                 check(v, &mut buffer, &mut text);
