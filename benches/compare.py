@@ -72,7 +72,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=5, help="timed runs per figure (median)")
     ap.add_argument("--with-plain-2000", action="store_true",
                     help="also time plain Python at 2000 x 10 (about 10x experiment 3)")
-    ap.add_argument("--no-build", action="store_true")
+    ap.add_argument("--no-build", action="store_true",
+                    help="time the release binary as it is (skip `cargo build --release`)")
     ap.add_argument("--cpu", action="store_true",
                     help="least CPU time of the runs instead of the median wall time: "
                          "on a loaded machine, the better estimate of one thread's quiet "
@@ -111,7 +112,9 @@ def main():
         print(f"| {name} | {fmt_s(t)} | {fmt_s(p) if p else '—'} | {fmt_s(q)} | "
               f"{f'{p / t:.0f}×' if p else '—'} | {q / t:.1f}× |")
     print()
-    print("| husky, experiment 3 | 1 thread | 2 threads | speed-up |")
+    # CPU time adds the two threads' time: its ratio is no speed-up.
+    last = "CPU 1 thread / CPU 2 threads (not a speed-up)" if CPU else "speed-up"
+    print(f"| husky, experiment 3 | 1 thread | 2 threads | {last} |")
     print("|---|---:|---:|---:|")
     print(f"| tuner-host, whole process | {fmt_s(husky1)} | {fmt_s(husky2)} | "
           f"{husky1 / husky2:.2f}× |")

@@ -6,7 +6,7 @@
 //! `cargo bench -p tuner-host --bench identify -- --sample-size 10`
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
-#[path = "../tests/support/logs.rs"]
+#[path = "../tests/suite/support/logs.rs"]
 mod logs;
 
 use criterion::{criterion_group, criterion_main, Criterion};

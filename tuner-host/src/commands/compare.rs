@@ -377,12 +377,7 @@ pub fn write(
 /// # Errors
 /// Bad options, or an output that could not be written.
 pub fn command(args: &CompareArgs) -> Result<u8, Failure> {
-    if args.out.is_file() {
-        return Err(Failure::usage(format!(
-            "--out {}: is a file, not a directory",
-            args.out.display()
-        )));
-    }
+    output::probe_output_dir(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()

@@ -85,7 +85,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         })?,
     };
     if let Some(path) = &args.csv {
-        output::check_writable_file(path).map_err(|e| Failure::usage(format!("--csv {e}")))?;
+        output::probe_writable_file(path).map_err(|e| Failure::usage(format!("--csv {e}")))?;
     }
     // The file's own plant (its PLANT_PARAMS) unless another plant or parameters are asked.
     let plant = if !file.plant_params.is_empty()

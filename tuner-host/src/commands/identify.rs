@@ -8,7 +8,7 @@ use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
 use crate::identify::log::{Log, Topics};
 use crate::identify::{self, ModelKind};
-use crate::outputs::atomic::{check_writable_file, write_text, Durability};
+use crate::outputs::atomic::{probe_writable_file, write_text, Durability};
 use crate::outputs::plot;
 use clap::Args;
 use std::path::PathBuf;
@@ -53,7 +53,7 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
             args.validation
         )));
     }
-    check_writable_file(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
+    probe_writable_file(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
     let figure = args
         .out
         .parent()

@@ -37,7 +37,7 @@ pub fn fitness_from_rest(
 }
 
 /// [`fitness_from_rest`] on the instruction set `isa`: the same bits for every `isa`
-/// (what `tests/lanes_isa.rs` checks).
+/// (what `tests/suite/lanes_isa.rs` checks).
 pub fn fitness_from_rest_on(
     isa: LaneIsa,
     scalar: ScalarKind,

@@ -56,6 +56,106 @@ pub fn check_writable_file(path: &Path) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// Checks, before any work is done, that a file can be created at `path`: as
+/// [`check_writable_file`], and a probe file is created in its directory and removed (a
+/// read-only or special file system, or a directory without write permission, is found
+/// here rather than after the run).
+///
+/// # Errors
+/// The reason, naming the path.
+pub fn probe_writable_file(path: &Path) -> Result<(), OutputError> {
+    check_writable_file(path)?;
+    probe_dir(&parent_dir(path)).map_err(|e| err(path, e))
+}
+
+/// Whether anything (a file, a directory, a link, even a dangling one) is at `path`.
+fn is_there(path: &Path) -> bool {
+    fs::symlink_metadata(path).is_ok()
+}
+
+/// Checks, before any work is done, that `path` can become an output directory: it is a
+/// directory, or its nearest existing ancestor is, and a probe file can be created there
+/// and removed. Nothing is left behind: the directory itself is made when the run's
+/// files are written ([`create_dir`]).
+///
+/// # Errors
+/// The reason, naming the path.
+pub fn probe_output_dir(path: &Path) -> Result<(), OutputError> {
+    let mut existing = path;
+    while !is_there(existing) {
+        match existing.parent() {
+            Some(p) if !p.as_os_str().is_empty() => existing = p,
+            // A relative path's first component is made in the working directory.
+            _ if path.is_relative() => {
+                existing = Path::new(".");
+                break;
+            }
+            _ => {
+                return Err(err(
+                    path,
+                    io::Error::new(io::ErrorKind::NotFound, "no part of it exists"),
+                ))
+            }
+        }
+    }
+    // `is_dir` follows links: a link to a directory is one, a dangling link is not.
+    if !existing.is_dir() {
+        let link = fs::symlink_metadata(existing).is_ok_and(|m| m.file_type().is_symlink());
+        let kind = if link {
+            "a link to no directory"
+        } else {
+            "a file, not a directory"
+        };
+        let what = if existing == path {
+            format!("it is {kind}")
+        } else {
+            format!("{} is {kind}", existing.display())
+        };
+        return Err(err(
+            path,
+            io::Error::new(io::ErrorKind::NotADirectory, what),
+        ));
+    }
+    probe_dir(existing).map_err(|e| err(path, e))
+}
+
+/// Creates and removes a new file in `dir`: whether files can be made there. The file is
+/// made with `create_new` (never an existing file, never through a link), under a name no
+/// other probe of this process uses; the error names the directory.
+fn probe_dir(dir: &Path) -> io::Result<()> {
+    static PROBES: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let in_dir = |e: io::Error| {
+        let shown = if dir == Path::new(".") {
+            "the working directory".to_string()
+        } else {
+            dir.display().to_string()
+        };
+        io::Error::new(e.kind(), format!("cannot create files in {shown}: {e}"))
+    };
+    let mut tries = 0;
+    loop {
+        let n = PROBES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let probe = dir.join(format!(".evopid-probe.{}.{n}.tmp", std::process::id()));
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&probe)
+        {
+            Ok(file) => {
+                drop(file);
+                return match fs::remove_file(&probe) {
+                    // Someone else's clean-up got there first: the file could be made.
+                    Err(e) if e.kind() != io::ErrorKind::NotFound => Err(in_dir(e)),
+                    _ => Ok(()),
+                };
+            }
+            // Another process's probe of the same name (a shared volume): try another.
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists && tries < 8 => tries += 1,
+            Err(e) => return Err(in_dir(e)),
+        }
+    }
+}
+
 fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -196,6 +296,44 @@ mod tests {
             assert_eq!(fs::read_to_string(&path).expect("read"), "new");
             assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 1);
         }
+    }
+
+    #[test]
+    fn probes_find_what_cannot_be_written_and_leave_nothing() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let file = dir.path().join("a.txt");
+        fs::write(&file, "x").expect("write");
+        // A new directory two levels down is fine, and is not made by the probe.
+        let new = dir.path().join("runs/new");
+        probe_output_dir(&new).expect("new directory");
+        assert!(!dir.path().join("runs").exists());
+        probe_output_dir(dir.path()).expect("existing directory");
+        probe_writable_file(&dir.path().join("b.rs")).expect("new file");
+        assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 1);
+        // A file in the way, at the path or above it.
+        let e = probe_output_dir(&file).expect_err("a file");
+        assert!(e.to_string().contains("a.txt"), "{e}");
+        let e = probe_output_dir(&file.join("sub")).expect_err("a file above");
+        assert!(e.to_string().contains("is a file, not a directory"), "{e}");
+        assert!(probe_writable_file(&file.join("b.rs")).is_err());
+        // A file system that takes no new files, even for root.
+        if Path::new("/proc/self").is_dir() {
+            let e = probe_output_dir(Path::new("/proc/evopid/run")).expect_err("/proc");
+            let text = e.to_string();
+            assert!(text.contains("/proc/evopid/run"), "{e}");
+            assert!(text.contains("cannot create files in /proc"), "{e}");
+            assert!(probe_writable_file(Path::new("/proc/gains.rs")).is_err());
+        }
+        // A dangling link where the directory would be: found now, not after the run.
+        #[cfg(unix)]
+        {
+            let link = dir.path().join("gone");
+            std::os::unix::fs::symlink(dir.path().join("nowhere"), &link).expect("symlink");
+            let e = probe_output_dir(&link.join("run")).expect_err("dangling link");
+            assert!(e.to_string().contains("a link to no directory"), "{e}");
+            fs::remove_file(&link).expect("rm link");
+        }
+        assert_eq!(fs::read_dir(dir.path()).expect("ls").count(), 1);
     }
 
     #[test]

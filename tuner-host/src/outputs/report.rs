@@ -41,9 +41,9 @@ pub struct Run<'a> {
 pub fn verdict_markdown(verdict: &Verdict) -> String {
     let mut md = String::from(
         "## Verdict\n\nThe winner re-run from rest on the train and test routes: a sustained \
-         oscillation in a step's last second (at least two swings through the mean beyond ±1 % of \
-         the step, at least ±0.005, a half peak-to-peak over 2 % of the step, at least 0.01, and \
-         not dying out), a steady-state error above 2 % of the step (at least \
+         oscillation in a step's last second (at least three swings through the mean beyond ±1 % \
+         of the step, at least ±0.005, a half peak-to-peak over 2 % of the step, at least 0.01, \
+         not dying out and periodic), a steady-state error above 2 % of the step (at least \
          0.01) with the command not held at its limit, and an AE more than 20 % worse than the \
          SIMC rule's from its step test on the same plant are warnings.\n\n",
     );

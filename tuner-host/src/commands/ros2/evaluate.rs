@@ -64,7 +64,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     for (flag, path) in [("--log", &args.log), ("--csv", &args.csv)] {
         if let Some(p) = path {
-            output::check_writable_file(p).map_err(|e| Failure::usage(format!("{flag} {e}")))?;
+            output::probe_writable_file(p).map_err(|e| Failure::usage(format!("{flag} {e}")))?;
         }
     }
     let scalar = args.scalar.unwrap_or(file.scalar);

@@ -7,8 +7,8 @@
 //! Same bits either way: every lane operation is the scalar IEEE operation (`+`, `−`, `×`,
 //! `÷`, `sqrt`, compares, bit selects), each correctly rounded on any instruction set, and
 //! Rust never fuses `a·b + c` into a fused multiply-add unless the code asks for
-//! `mul_add` (it does not; `fma` is not enabled here either). `tests/lanes_isa.rs` runs
-//! both on the same populations and compares the bits; `tests/bit_identical.rs` holds the
+//! `mul_add` (it does not; `fma` is not enabled here either). `tests/suite/lanes_isa.rs` runs
+//! both on the same populations and compares the bits; `tests/suite/bit_identical.rs` holds the
 //! results to the golden hashes recorded before any of this.
 //!
 //! The only `unsafe` of the crate is here: calling a function compiled for AVX2, after

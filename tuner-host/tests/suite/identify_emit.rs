@@ -9,16 +9,14 @@
     clippy::panic
 )]
 
-mod support;
-
+use crate::support::logs;
 use pid_nostd::Twist;
 use plant_model::{Fopdt, FopdtParams, SensorNoise};
 use std::path::Path;
 use std::process::Output;
-use support::logs;
 
 fn tuner(args: &[&str], dir: &Path) -> Output {
-    support::cli::tuner_ok(args, dir)
+    crate::support::cli::tuner_ok(args, dir)
 }
 
 /// The `// AE <route>: linear=<v> angular=<v>` line of `text` as evaluate's first line.

@@ -11,7 +11,7 @@
 //! **Golden files.** `tests/golden/*.svg` are the figures of a tiny fixed-seed run (and
 //! of fixed comparison rows), compared byte for byte. When a change to the figures, the
 //! search or the plant is deliberate, regenerate them with
-//! `UPDATE_GOLDEN=1 cargo test -p tuner-host --test plot`, look at them, and commit them
+//! `UPDATE_GOLDEN=1 cargo test -p tuner-host --test suite -- plot::`, look at them, and commit them
 //! with the change.
 #![allow(
     clippy::unwrap_used,
@@ -245,14 +245,14 @@ fn golden(name: &str, actual: &str) {
     }
     let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
         panic!(
-            "{}: {e}; create it with UPDATE_GOLDEN=1 cargo test -p tuner-host --test plot",
+            "{}: {e}; create it with UPDATE_GOLDEN=1 cargo test -p tuner-host --test suite -- plot::",
             path.display()
         )
     });
     assert!(
         expected == actual,
         "{name} differs from {}: if the change is deliberate, run \
-         UPDATE_GOLDEN=1 cargo test -p tuner-host --test plot and review the new file",
+         UPDATE_GOLDEN=1 cargo test -p tuner-host --test suite -- plot:: and review the new file",
         path.display()
     );
 }

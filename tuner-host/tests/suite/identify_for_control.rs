@@ -6,8 +6,8 @@
 //!
 //! Everything goes through the command line a user types: `identify`, the tuner with
 //! `--plant-config`, `evaluate --plant-config <truth>`. Each test prints its row of the
-//! README's table (`cargo test -p tuner-host --test identify_for_control -- --nocapture
-//! --test-threads 1`).
+//! README's table (`cargo test -p tuner-host --test suite -- identify_for_control::
+//! --nocapture --test-threads 1`).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -15,15 +15,13 @@
     clippy::panic
 )]
 
-mod support;
-
+use crate::support::logs;
 use pid_nostd::{Gains, Twist};
 use plant_model::{
     AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, Route, SensorNoise, Sopdt, SopdtParams,
     VariantBounds,
 };
 use std::path::Path;
-use support::logs;
 
 /// Evaluations per tuning run, and the seeds: the same for both sides. Under about 2000
 /// evaluations ep-plus does not settle on these plants, and two runs of one seed on two
@@ -36,7 +34,7 @@ const SEEDS: [&str; 3] = ["1", "2", "3"];
 const TOLERANCE: f64 = 0.05;
 
 fn tuner(args: &[&str], dir: &Path) -> String {
-    String::from_utf8(support::cli::tuner_ok(args, dir).stdout).unwrap()
+    String::from_utf8(crate::support::cli::tuner_ok(args, dir).stdout).unwrap()
 }
 
 #[derive(serde::Serialize)]

@@ -2,8 +2,11 @@
 //! evaluation path (the paper's EP on each preset, a large batch, I16F16, carry-over, GA,
 //! EP+ on robust variants, `compare`) and `evaluate` are hashed file by file and compared
 //! with `tests/golden/outputs.fnv`, recorded with the code of `main` at a7fb40f, before
-//! the optimizations of issue 14 reached it. A deliberate change of results (not of speed) rewrites it with
-//! `UPDATE_GOLDEN=1 cargo test -p tuner-host --test bit_identical`; a speed-up never may.
+//! the optimizations of issue 14 reached it. A deliberate change of results (not of speed)
+//! rewrites it with `UPDATE_GOLDEN=1 cargo test -p tuner-host --test suite --
+//! bit_identical::`; a speed-up never may. Rewritten once since, for prose only: the
+//! verdict paragraph of `report.md` (every `report.md` hash, no other file) now names the
+//! three swings and the periodicity test that the check has required since 826bd0b.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::fmt::Write as _;

@@ -8,13 +8,11 @@
     clippy::panic
 )]
 
-mod support;
-
+use crate::support::logs;
 use pid_nostd::Twist;
 use plant_model::{AnyPlant, Fopdt, FopdtParams};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use support::logs;
 use tuner_host::identify::log::{Log, Topics};
 use tuner_host::identify::messages::{self, type_name, Odometry};
 use tuner_host::identify::{identify, ModelKind};

@@ -68,7 +68,7 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
         let takes_init = matches!(row[0], "ga" | "pso" | "ep-plus");
         assert_eq!(row[1], if takes_init { "uniform" } else { "" });
     }
-    // Without `init` and the anytime columns (tests/budget.rs checks those).
+    // Without `init` and the anytime columns (budget.rs checks those).
     let rows: Vec<Vec<&str>> = full
         .iter()
         .map(|r| {

@@ -9,11 +9,9 @@
     clippy::panic
 )]
 
-mod support;
-
+use crate::support::logs;
 use pid_nostd::Twist;
 use plant_model::{Fopdt, FopdtParams, SensorNoise, Sopdt, SopdtParams};
-use support::logs;
 use tuner_host::identify::log::{Log, Topics};
 use tuner_host::identify::{identify, ModelKind};
 

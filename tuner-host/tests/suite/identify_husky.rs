@@ -8,11 +8,9 @@
     clippy::panic
 )]
 
-mod support;
-
+use crate::support::logs;
 use pid_nostd::Gains;
 use plant_model::{AnyPlant, Husky, HuskyParams, Route, VariantBounds};
-use support::logs;
 use tuner_host::identify::log::{Log, Topics};
 use tuner_host::identify::{identify, ModelKind};
 

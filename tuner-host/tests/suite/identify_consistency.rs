@@ -8,11 +8,9 @@
     clippy::panic
 )]
 
-mod support;
-
+use crate::support::logs;
 use pid_nostd::Twist;
 use plant_model::{AnyPlant, Fopdt, FopdtParams, Plant, SensorNoise};
-use support::logs;
 use tuner_host::evaluation::plants::{load, PlantName};
 use tuner_host::identify::log::{Log, Topics};
 use tuner_host::identify::{fit_percent, identify, simulate, ModelKind};

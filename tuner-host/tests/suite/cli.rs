@@ -212,6 +212,28 @@ fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--plant", "segway"], "segway", 2);
     assert_usage_error(&["--emit", "no/such/dir/gains.rs"], "no/such/dir", 2);
     assert_usage_error(&["--emit", "."], "directory", 2);
+    // An output that cannot be written is found before the search (a usage error, code 2;
+    // a write failing after the run would be code 1), whatever the cause.
+    assert_usage_error(&["--out", "gains.rs"], "--out cannot write gains.rs", 2);
+    assert_usage_error(&["--out", "gains.rs/run"], "gains.rs is a file", 2);
+    if Path::new("/proc/self").is_dir() {
+        // /proc takes no new files, even for root (CI runs the tests as root).
+        assert_usage_error(
+            &["--out", "/proc/evopid/run"],
+            "--out cannot write /proc/evopid/run",
+            2,
+        );
+        assert_usage_error(
+            &["--emit", "/proc/gains.rs"],
+            "--emit cannot write /proc/gains.rs",
+            2,
+        );
+        assert_usage_error(
+            &["compare", "--out", "/proc/evopid"],
+            "--out cannot write /proc/evopid",
+            2,
+        );
+    }
     // Only `*.rs` and `*.h` name a form; any other name is refused, not written as Rust.
     assert_usage_error(
         &["--emit", "gains.txt"],
