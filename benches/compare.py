@@ -69,7 +69,7 @@ def fmt_s(s):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5, help="timed runs per figure (median)")
+    ap.add_argument("--repeat", type=int, default=5, help="timed runs per figure (default 5; their median, or their least with --cpu)")
     ap.add_argument("--with-plain-2000", action="store_true",
                     help="also time plain Python at 2000 x 10 (about 10x experiment 3)")
     ap.add_argument("--no-build", action="store_true",

@@ -164,7 +164,6 @@ pub fn command_with(
     let mutation = args.mutation.unwrap_or(preset_mutation);
     // Validate every output path before spending any time.
     if let Some(path) = &args.emit {
-        output::probe_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
         let form =
             emit::Form::for_output(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
         // The C library runs DualPid<f32>: a header cannot hold fixed-point gains.
@@ -197,6 +196,9 @@ pub fn command_with(
         ))
     });
     output::probe_output_dir(&out).map_err(|e| Failure::usage(format!("--out {e}")))?;
+    if let Some(path) = &args.emit {
+        output::probe_file_of_run(path, &out).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()

@@ -68,6 +68,19 @@ pub fn probe_writable_file(path: &Path) -> Result<(), OutputError> {
     probe_dir(&parent_dir(path)).map_err(|e| err(path, e))
 }
 
+/// As [`probe_writable_file`], for a file the run writes after it has made `run_dir`
+/// (`--emit runs/new/gains.rs --out runs/new`): a file directly in `run_dir` is checked
+/// with the directory, which need not exist yet.
+///
+/// # Errors
+/// The reason, naming the path.
+pub fn probe_file_of_run(path: &Path, run_dir: &Path) -> Result<(), OutputError> {
+    if path.parent() == Some(run_dir) && !is_there(path) {
+        return probe_output_dir(run_dir).map_err(|e| err(path, e.source));
+    }
+    probe_writable_file(path)
+}
+
 /// Whether anything (a file, a directory, a link, even a dangling one) is at `path`.
 fn is_there(path: &Path) -> bool {
     fs::symlink_metadata(path).is_ok()
@@ -130,7 +143,14 @@ fn probe_dir(dir: &Path) -> io::Result<()> {
         } else {
             dir.display().to_string()
         };
-        io::Error::new(e.kind(), format!("cannot create files in {shown}: {e}"))
+        // The directory is there: "not found" is the OS saying it takes no new files
+        // (`/proc`, `/sys`).
+        let why = if e.kind() == io::ErrorKind::NotFound {
+            format!("it takes no new files ({e})")
+        } else {
+            e.to_string()
+        };
+        io::Error::new(e.kind(), format!("cannot create files in {shown}: {why}"))
     };
     let mut tries = 0;
     loop {
@@ -316,12 +336,20 @@ mod tests {
         let e = probe_output_dir(&file.join("sub")).expect_err("a file above");
         assert!(e.to_string().contains("is a file, not a directory"), "{e}");
         assert!(probe_writable_file(&file.join("b.rs")).is_err());
+        // A file of the run in its directory-to-be: checked with that directory.
+        let run = dir.path().join("runs/new");
+        probe_file_of_run(&run.join("gains.rs"), &run).expect("in the run's new directory");
+        assert!(probe_file_of_run(&run.join("sub/gains.rs"), &run).is_err());
+        assert!(probe_file_of_run(&file.join("gains.rs"), &file).is_err());
         // A file system that takes no new files, even for root.
         if Path::new("/proc/self").is_dir() {
             let e = probe_output_dir(Path::new("/proc/evopid/run")).expect_err("/proc");
             let text = e.to_string();
             assert!(text.contains("/proc/evopid/run"), "{e}");
-            assert!(text.contains("cannot create files in /proc"), "{e}");
+            assert!(
+                text.contains("cannot create files in /proc: it takes no new files"),
+                "{e}"
+            );
             assert!(probe_writable_file(Path::new("/proc/gains.rs")).is_err());
         }
         // A dangling link where the directory would be: found now, not after the run.

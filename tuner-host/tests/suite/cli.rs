@@ -202,6 +202,34 @@ fn assert_usage_error(args: &[&str], needle: &str, code: i32) {
 }
 
 #[test]
+fn the_gains_file_may_go_into_the_run_folder_the_run_makes() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(
+        &[
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--quiet",
+            "--out",
+            "runs/new",
+            "--emit",
+            "runs/new/gains.rs",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("runs/new/gains.rs").is_file());
+    assert!(dir.path().join("runs/new/summary.csv").is_file());
+    // One level further down is not made by the run: refused before it starts.
+    assert_usage_error(
+        &["--out", "runs/new", "--emit", "runs/new/sub/gains.rs"],
+        "--emit cannot write runs/new/sub/gains.rs",
+        2,
+    );
+}
+
+#[test]
 fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--experiment", "9", "--emit", "gains.rs"], "9", 2);
     assert_usage_error(&["--population", "1", "--emit", "gains.rs"], "1", 2);
@@ -211,7 +239,7 @@ fn bad_input_names_the_value_and_writes_nothing() {
     assert_usage_error(&["--seed", "-4"], "-4", 2);
     assert_usage_error(&["--plant", "segway"], "segway", 2);
     assert_usage_error(&["--emit", "no/such/dir/gains.rs"], "no/such/dir", 2);
-    assert_usage_error(&["--emit", "."], "directory", 2);
+    assert_usage_error(&["--emit", "."], "--emit .: a gains file is named", 2);
     // An output that cannot be written is found before the search (a usage error, code 2;
     // a write failing after the run would be code 1), whatever the cause.
     assert_usage_error(&["--out", "gains.rs"], "--out cannot write gains.rs", 2);

@@ -228,9 +228,11 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     // tuning run checks it again, with the rest of its options).
     if let Some(path) = &args.emit {
         emit::Form::for_output(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
-        output::probe_writable_file(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
     }
     output::probe_output_dir(&out).map_err(|e| Failure::usage(format!("--out {e}")))?;
+    if let Some(path) = &args.emit {
+        output::probe_file_of_run(path, &out).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+    }
     if let Some(dir) = &args.log {
         output::create_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }
