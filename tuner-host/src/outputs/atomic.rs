@@ -75,10 +75,44 @@ pub fn probe_writable_file(path: &Path) -> Result<(), OutputError> {
 /// # Errors
 /// The reason, naming the path.
 pub fn probe_file_of_run(path: &Path, run_dir: &Path) -> Result<(), OutputError> {
-    if path.parent() == Some(run_dir) && !is_there(path) {
-        return probe_output_dir(run_dir).map_err(|e| err(path, e.source));
+    let (file, dir) = (lexical(path), lexical(run_dir));
+    // The run makes `run_dir` before it writes the file: one cannot be in the other's way.
+    if dir.starts_with(&file) {
+        return Err(err(
+            path,
+            io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("it is, or holds, the run's folder {}", run_dir.display()),
+            ),
+        ));
+    }
+    if file.parent() == Some(dir.as_path()) && !is_there(path) {
+        return probe_output_dir(run_dir).map_err(|e| {
+            err(
+                path,
+                io::Error::new(
+                    e.source.kind(),
+                    format!("its folder {}: {}", run_dir.display(), e.source),
+                ),
+            )
+        });
     }
     probe_writable_file(path)
+}
+
+/// `path` without its `.` components (`./runs/new/` is `runs/new`), absolute when
+/// `path` is and the working directory is known: two spellings of one place compare
+/// equal. `..` is kept (it may cross a link).
+fn lexical(path: &Path) -> PathBuf {
+    let whole = if path.is_relative() {
+        std::env::current_dir().map_or_else(|_| path.to_path_buf(), |cwd| cwd.join(path))
+    } else {
+        path.to_path_buf()
+    };
+    whole
+        .components()
+        .filter(|c| !matches!(c, std::path::Component::CurDir))
+        .collect()
 }
 
 /// Whether anything (a file, a directory, a link, even a dangling one) is at `path`.
@@ -341,6 +375,15 @@ mod tests {
         probe_file_of_run(&run.join("gains.rs"), &run).expect("in the run's new directory");
         assert!(probe_file_of_run(&run.join("sub/gains.rs"), &run).is_err());
         assert!(probe_file_of_run(&file.join("gains.rs"), &file).is_err());
+        // Two spellings of the same folder; a gains file that is the run's folder.
+        let spelled = dir.path().join("./runs/new/");
+        probe_file_of_run(&run.join("gains.rs"), &spelled).expect("./ and trailing /");
+        let e = probe_file_of_run(&run, &run).expect_err("the folder itself");
+        assert!(
+            e.to_string().contains("is, or holds, the run's folder"),
+            "{e}"
+        );
+        assert!(probe_file_of_run(&run, &run.join("x")).is_err());
         // A file system that takes no new files, even for root.
         if Path::new("/proc/self").is_dir() {
             let e = probe_output_dir(Path::new("/proc/evopid/run")).expect_err("/proc");

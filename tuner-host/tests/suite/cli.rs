@@ -221,6 +221,29 @@ fn the_gains_file_may_go_into_the_run_folder_the_run_makes() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.path().join("runs/new/gains.rs").is_file());
     assert!(dir.path().join("runs/new/summary.csv").is_file());
+    // Another spelling of the same folder.
+    let o = run(
+        &[
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--quiet",
+            "--out",
+            "./runs/other/",
+            "--emit",
+            "runs/other/gains.rs",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("runs/other/gains.rs").is_file());
+    // The gains file where the run's folder goes: refused before the run.
+    assert_usage_error(
+        &["--out", "g.rs/run", "--emit", "g.rs"],
+        "is, or holds, the run's folder",
+        2,
+    );
     // One level further down is not made by the run: refused before it starts.
     assert_usage_error(
         &["--out", "runs/new", "--emit", "runs/new/sub/gains.rs"],

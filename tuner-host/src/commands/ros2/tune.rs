@@ -159,9 +159,18 @@ impl LiveObjective {
         let number = self.rows.len() + 1;
         if let (Some(dir), Some(bag)) = (&self.log_dir, episode.bag.take()) {
             let path = dir.join(format!("episode-{number:04}.mcap"));
-            if let Err(e) = bag.bag.write(&path) {
-                self.log_error = Some(Failure::new(format!("--log {}: {e}", path.display())));
-                self.fatal = Some(End::Failed(e.0));
+            // The folder is made with the first bag, so a run refused before its first
+            // episode leaves none.
+            let written = match output::create_dir(dir) {
+                Err(e) => Err((format!("--log {e}"), e.to_string())),
+                Ok(()) => bag
+                    .bag
+                    .write(&path)
+                    .map_err(|e| (format!("--log {}: {e}", path.display()), e.0)),
+            };
+            if let Err((message, why)) = written {
+                self.log_error = Some(Failure::new(message));
+                self.fatal = Some(End::Failed(why));
                 self.stop.store(true, Ordering::SeqCst);
             }
         }
@@ -234,7 +243,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         output::probe_file_of_run(path, &out).map_err(|e| Failure::usage(format!("--emit {e}")))?;
     }
     if let Some(dir) = &args.log {
-        output::create_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
+        output::probe_output_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }
     let plant = plants::load(args.plant, None)?;
     let stop = interrupt_flag();
