@@ -16,7 +16,7 @@ use crate::verdict;
 use clap::Args;
 use plant_model::Route;
 use setup::{baseline_command, preset, progress_bar};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -195,10 +195,7 @@ pub fn command_with(
             args.seed
         ))
     });
-    output::probe_output_dir(&out).map_err(|e| Failure::usage(format!("--out {e}")))?;
-    if let Some(path) = &args.emit {
-        output::probe_file_of_run(path, &out).map_err(|e| Failure::usage(format!("--emit {e}")))?;
-    }
+    probe_run_outputs(&out, args.emit.as_deref())?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()
@@ -417,4 +414,15 @@ pub fn command_with(
         return Ok((130, Some(result)));
     }
     Ok((0, Some(result)))
+}
+
+/// Checks, before any work, that the run's folder `out` and its gains file `emit` can be
+/// written (the gains file may go into the folder the run makes): usage errors naming
+/// the option. Shared by `tune` and `ros2 tune`.
+pub(crate) fn probe_run_outputs(out: &Path, emit: Option<&Path>) -> Result<(), Failure> {
+    output::probe_output_dir(out).map_err(|e| Failure::usage(format!("--out {e}")))?;
+    if let Some(path) = emit {
+        output::probe_file_of_run(path, out).map_err(|e| Failure::usage(format!("--emit {e}")))?;
+    }
+    Ok(())
 }

@@ -204,40 +204,30 @@ fn assert_usage_error(args: &[&str], needle: &str, code: i32) {
 #[test]
 fn the_gains_file_may_go_into_the_run_folder_the_run_makes() {
     let dir = tempfile::tempdir().unwrap();
-    let o = run(
-        &[
+    // The folder as the gains path spells it, and another spelling of it.
+    for (out, gains) in [
+        ("runs/new", "runs/new/gains.rs"),
+        ("./runs/other/", "runs/other/gains.rs"),
+    ] {
+        let args = [
             "--generations",
             "1",
             "--population",
             "4",
             "--quiet",
             "--out",
-            "runs/new",
+            out,
             "--emit",
-            "runs/new/gains.rs",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(dir.path().join("runs/new/gains.rs").is_file());
-    assert!(dir.path().join("runs/new/summary.csv").is_file());
-    // Another spelling of the same folder.
-    let o = run(
-        &[
-            "--generations",
-            "1",
-            "--population",
-            "4",
-            "--quiet",
-            "--out",
-            "./runs/other/",
-            "--emit",
-            "runs/other/gains.rs",
-        ],
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(dir.path().join("runs/other/gains.rs").is_file());
+            gains,
+        ];
+        let o = run(&args, dir.path());
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(dir.path().join(gains).is_file(), "{args:?}");
+        assert!(
+            dir.path().join(out).join("summary.csv").is_file(),
+            "{args:?}"
+        );
+    }
     // The gains file where the run's folder goes: refused before the run.
     assert_usage_error(
         &["--out", "g.rs/run", "--emit", "g.rs"],

@@ -238,10 +238,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     if let Some(path) = &args.emit {
         emit::Form::for_output(path).map_err(|e| Failure::usage(format!("--emit {e}")))?;
     }
-    output::probe_output_dir(&out).map_err(|e| Failure::usage(format!("--out {e}")))?;
-    if let Some(path) = &args.emit {
-        output::probe_file_of_run(path, &out).map_err(|e| Failure::usage(format!("--emit {e}")))?;
-    }
+    offline::probe_run_outputs(&out, args.emit.as_deref())?;
     if let Some(dir) = &args.log {
         output::probe_output_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }
