@@ -134,6 +134,7 @@ class HuskyPhysics:
         for _ in range(50):
             self.step(0.0, 0.0)
         self.steps = 0
+        self.initial = pybullet.saveState(physicsClientId=self.client)
 
     def _load(self):
         c, p = self.client, self.params
@@ -183,8 +184,22 @@ class HuskyPhysics:
         self.steps += 1
         return self.odometry()
 
+    def at_rest(self):
+        """Both true speeds read 0 (under the deadband, before any noise)."""
+        linear, angular = self._true_velocity()
+        return abs(linear) < self.params.deadband and abs(angular) < self.params.deadband
+
+    def reset(self):
+        """Back to the state at t = 0 (at rest at the origin), exactly."""
+        pybullet.restoreState(self.initial, physicsClientId=self.client)
+
     def odometry(self):
         """(linear m/s, angular rad/s) of base_link in its own frame, as measured."""
+        linear, angular = self._true_velocity()
+        return self._measured(linear, self.params.noise_linear), \
+            self._measured(angular, self.params.noise_angular)
+
+    def _true_velocity(self):
         c = self.client
         _, orientation = pybullet.getBasePositionAndOrientation(self.body, physicsClientId=c)
         v_com, w_world = pybullet.getBaseVelocity(self.body, physicsClientId=c)
@@ -194,10 +209,7 @@ class HuskyPhysics:
         v_world = (v_com[0] + w_world[1] * r[2] - w_world[2] * r[1],
                    v_com[1] + w_world[2] * r[0] - w_world[0] * r[2],
                    v_com[2] + w_world[0] * r[1] - w_world[1] * r[0])
-        linear = _rotate_to_body(orientation, v_world)[0]
-        angular = _rotate_to_body(orientation, w_world)[2]
-        return self._measured(linear, self.params.noise_linear), \
-            self._measured(angular, self.params.noise_angular)
+        return _rotate_to_body(orientation, v_world)[0], _rotate_to_body(orientation, w_world)[2]
 
     def _measured(self, value, sigma):
         if abs(value) < self.params.deadband:

@@ -13,7 +13,9 @@ with the wall clock. Lockstep (`tuner-host ros2 ... --lockstep`, `ros2 robot --l
 time starts at 0 and advances one period per command that answers the last odometry (a
 TwistStamped whose stamp equals it; any Twist), after which /clock and the odometry are
 published; with no such command for 0.1 s the odometry is published again. The same
-commands give the same odometry, byte for byte.
+commands give the same odometry, byte for byte. In lockstep a zero command that leaves the
+robot at rest puts the simulation back to its start state (pose included), so every
+episode a tuner starts from rest starts from the same state (--no-reset-at-rest: never).
 """
 
 import argparse
@@ -37,6 +39,8 @@ def parse_args(argv):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     a.add_argument("--lockstep", action="store_true",
                    help="one 20 ms period per command, simulated time on /clock")
+    a.add_argument("--no-reset-at-rest", action="store_true",
+                   help="in lockstep, do not go back to the start state when at rest and commanded zero")
     a.add_argument("--namespace", default="/", help="namespace of cmd_vel and odom (/)")
     a.add_argument("--domain-id", type=int, default=None,
                    help="DDS domain (default: ROS_DOMAIN_ID, else 0)")
@@ -118,6 +122,7 @@ class Server:
         self.waitset = WaitSet(dp)
         self.waitset.attach(ReadCondition(self.commands, mask))
         self.velocity = (0.0, 0.0)
+        self.reset_at_rest = args.lockstep and not args.no_reset_at_rest
 
     def take(self):
         """Commands received since the last call: (stamp ns or None, linear, angular)."""
@@ -132,6 +137,12 @@ class Server:
 
     def step(self, linear, angular):
         self.velocity = self.physics.step(linear, angular)
+        if self.reset_at_rest and linear == 0.0 and angular == 0.0 and self.physics.at_rest():
+            # Stopped and told to stay: back to the start state, so that every episode a
+            # tuner starts from rest starts from the same state (as `ros2 robot`'s model
+            # plants do), and a tuning run gives the same result every time.
+            self.physics.reset()
+            self.velocity = self.physics.odometry()
 
     def publish(self, stamp_ns):
         m = self.m

@@ -1,0 +1,188 @@
+//! The physics-engine Husky of `examples/sim` (Bullet through PyPI `pybullet`, on Cyclone
+//! DDS through PyPI `cyclonedds`) as the robot of the own-robot path: its step test is a
+//! log `identify` fits, and in lockstep it is a robot `ros2 evaluate --lockstep` runs on,
+//! the same bytes every time. Each simulator is a child killed when its test ends (and
+//! stops by itself after a minute); loopback only, a ROS domain of its own per test.
+#![cfg(all(feature = "ros2", unix))]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::{Mutex, MutexGuard};
+
+const BIN: &str = env!("CARGO_BIN_EXE_tuner-host");
+
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn serial() -> MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// A child process killed on drop, so a failing test leaves no simulator running.
+struct Process(Child);
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn python() -> String {
+    std::env::var("PYTHON").unwrap_or_else(|_| "python3".into())
+}
+
+fn sim_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/sim")
+}
+
+/// Whether the simulator's Python packages are installed; in CI they must be.
+fn have_sim() -> bool {
+    let ok = Command::new(python())
+        .args(["-c", "import pybullet, cyclonedds"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have the simulator's packages (pip install -r examples/sim/requirements.txt)"
+        );
+        eprintln!(
+            "skipped: `{} -c 'import pybullet, cyclonedds'` failed \
+             (pip install -r examples/sim/requirements.txt)",
+            python()
+        );
+    }
+    ok
+}
+
+fn sim(args: &[&str]) -> Command {
+    let mut c = Command::new(python());
+    c.arg(sim_dir().join("husky_sim.py")).args(args);
+    c
+}
+
+fn run(args: &[&str], dir: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("tuner-host runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The value of `key=` in a line of `key=value` words.
+fn field(line: &str, key: &str) -> f64 {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(&format!("{key}=")))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no {key} in {line:?}"))
+}
+
+/// One `ros2 evaluate --lockstep` of the committed gains on a freshly started simulator:
+/// its first stdout line and its step-response CSV.
+fn evaluate_on_a_fresh_sim(dir: &Path, domain: u16, csv: &str) -> (String, Vec<u8>) {
+    let d = domain.to_string();
+    let _sim = Process(
+        sim(&["--lockstep", "--domain-id", &d, "--seconds", "60"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("the simulator starts"),
+    );
+    let gains = sim_dir().join("gains_morse.rs");
+    let gains = gains.to_str().expect("a UTF-8 path");
+    let o = run(
+        &[
+            "ros2",
+            "evaluate",
+            "--gains",
+            gains,
+            "--route",
+            "train",
+            "--lockstep",
+            "--domain-id",
+            &d,
+            "--csv",
+            csv,
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = stdout(&o).lines().next().unwrap_or_default().to_string();
+    (first, std::fs::read(dir.join(csv)).expect("the CSV is written"))
+}
+
+#[test]
+fn lockstep_evaluate_on_the_physics_husky_completes_and_repeats_byte_for_byte() {
+    let _one = serial();
+    if !have_sim() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (line, csv) = evaluate_on_a_fresh_sim(dir.path(), 191, "first.csv");
+    // The route ran to its end and the robot tracked it: finite, and far under the AE of
+    // a robot that did not move (the setpoint's mean magnitude, 0.3).
+    for key in ["ae_linear", "ae_angular"] {
+        let ae = field(&line, key);
+        assert!(ae.is_finite() && ae < 0.2, "{line}");
+    }
+    // The 6 s route at 50 Hz: a header and 300 rows.
+    assert_eq!(String::from_utf8_lossy(&csv).lines().count(), 301);
+    // Same commands, same physics: the same odometry, so the same episode, bytes and all.
+    let (again, csv_again) = evaluate_on_a_fresh_sim(dir.path(), 192, "second.csv");
+    assert_eq!(line, again);
+    assert!(csv == csv_again, "the two runs' CSVs differ");
+}
+
+#[test]
+fn the_step_test_is_a_log_identify_fits() {
+    let _one = serial();
+    if !have_sim() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let log = dir.path().join("step.csv");
+    let o = sim(&["--step-test", log.to_str().expect("UTF-8"), "--step-seconds", "30"])
+        .output()
+        .expect("the step test runs");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(
+        &["identify", "--log", "step.csv", "--model", "fopdt", "--out", "id.toml"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let line = |channel: &str| {
+        out.lines()
+            .find(|l| l.starts_with(&format!("channel={channel} ")))
+            .unwrap_or_else(|| panic!("no {channel} line in {out}"))
+            .to_string()
+    };
+    // A Husky commanded in m/s goes at about the commanded speed, within a fraction of a
+    // second; the fit explains most of the held-out log.
+    let linear = line("linear");
+    assert!((0.8..1.1).contains(&field(&linear, "gain")), "{linear}");
+    assert!(field(&linear, "time_constant_s") < 0.5, "{linear}");
+    assert!(field(&linear, "fit_percent") > 70.0, "{linear}");
+    let angular = line("angular");
+    assert!(field(&angular, "gain") > 0.3, "{angular}");
+    assert!(field(&angular, "fit_percent") > 30.0, "{angular}");
+    assert!(dir.path().join("id.toml").exists());
+}
