@@ -95,17 +95,9 @@ fn field(line: &str, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("no {key} in {line:?}"))
 }
 
-/// One `ros2 evaluate --lockstep` of the committed gains on a freshly started simulator:
+/// One `ros2 evaluate --lockstep` of the committed gains on the simulator on `domain`:
 /// its first stdout line and its step-response CSV.
-fn evaluate_on_a_fresh_sim(dir: &Path, domain: u16, csv: &str) -> (String, Vec<u8>) {
-    let d = domain.to_string();
-    let _sim = Process(
-        sim(&["--lockstep", "--domain-id", &d, "--seconds", "60"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("the simulator starts"),
-    );
+fn evaluate(dir: &Path, domain: &str, csv: &str) -> (String, Vec<u8>) {
     let gains = sim_dir().join("gains_morse.rs");
     let gains = gains.to_str().expect("a UTF-8 path");
     let o = run(
@@ -118,7 +110,7 @@ fn evaluate_on_a_fresh_sim(dir: &Path, domain: u16, csv: &str) -> (String, Vec<u
             "train",
             "--lockstep",
             "--domain-id",
-            &d,
+            domain,
             "--csv",
             csv,
         ],
@@ -126,7 +118,10 @@ fn evaluate_on_a_fresh_sim(dir: &Path, domain: u16, csv: &str) -> (String, Vec<u
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let first = stdout(&o).lines().next().unwrap_or_default().to_string();
-    (first, std::fs::read(dir.join(csv)).expect("the CSV is written"))
+    (
+        first,
+        std::fs::read(dir.join(csv)).expect("the CSV is written"),
+    )
 }
 
 #[test]
@@ -136,7 +131,15 @@ fn lockstep_evaluate_on_the_physics_husky_completes_and_repeats_byte_for_byte() 
         return;
     }
     let dir = tempfile::tempdir().expect("tempdir");
-    let (line, csv) = evaluate_on_a_fresh_sim(dir.path(), 191, "first.csv");
+    let domain = "191";
+    let _sim = Process(
+        sim(&["--lockstep", "--domain-id", domain, "--seconds", "60"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("the simulator starts"),
+    );
+    let (line, csv) = evaluate(dir.path(), domain, "first.csv");
     // The route ran to its end and the robot tracked it: finite, and far under the AE of
     // a robot that did not move (the setpoint's mean magnitude, 0.3).
     for key in ["ae_linear", "ae_angular"] {
@@ -145,8 +148,10 @@ fn lockstep_evaluate_on_the_physics_husky_completes_and_repeats_byte_for_byte() 
     }
     // The 6 s route at 50 Hz: a header and 300 rows.
     assert_eq!(String::from_utf8_lossy(&csv).lines().count(), 301);
-    // Same commands, same physics: the same odometry, so the same episode, bytes and all.
-    let (again, csv_again) = evaluate_on_a_fresh_sim(dir.path(), 192, "second.csv");
+    // The second episode starts where the first did (the simulator goes back to its
+    // start state at rest), and the same commands give the same physics: the same
+    // episode, bytes and all.
+    let (again, csv_again) = evaluate(dir.path(), domain, "second.csv");
     assert_eq!(line, again);
     assert!(csv == csv_again, "the two runs' CSVs differ");
 }
@@ -159,12 +164,19 @@ fn the_step_test_is_a_log_identify_fits() {
     }
     let dir = tempfile::tempdir().expect("tempdir");
     let log = dir.path().join("step.csv");
-    let o = sim(&["--step-test", log.to_str().expect("UTF-8"), "--step-seconds", "30"])
-        .output()
-        .expect("the step test runs");
+    let o = sim(&[
+        "--step-test",
+        log.to_str().expect("UTF-8"),
+        "--step-seconds",
+        "30",
+    ])
+    .output()
+    .expect("the step test runs");
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run(
-        &["identify", "--log", "step.csv", "--model", "fopdt", "--out", "id.toml"],
+        &[
+            "identify", "--log", "step.csv", "--model", "fopdt", "--out", "id.toml",
+        ],
         dir.path(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -185,4 +197,39 @@ fn the_step_test_is_a_log_identify_fits() {
     assert!(field(&angular, "gain") > 0.3, "{angular}");
     assert!(field(&angular, "fit_percent") > 30.0, "{angular}");
     assert!(dir.path().join("id.toml").exists());
+}
+
+/// The three paths of docs/sim.md at a small budget, through the script that makes its
+/// table (a minute or two; the page's figures are `--budget 200`). Prints the table.
+#[test]
+#[ignore = "a benchmark (minutes): cargo test -p tuner-host --features ros2 --test ros2_sim -- --ignored"]
+fn the_own_robot_path_script_scores_every_path_live() {
+    let _one = serial();
+    if !have_sim() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = Command::new("bash")
+        .arg(sim_dir().join("own_robot_path.sh"))
+        .args(["--budget", "10", "--bin", BIN, "--dir"])
+        .arg(dir.path())
+        .env("SIM_DOMAIN_ID", "193")
+        .output()
+        .expect("the script runs");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = stdout(&o);
+    println!("{table}");
+    let rows: Vec<&str> = table.lines().skip(2).collect();
+    assert_eq!(rows.len(), 3, "{table}");
+    for row in rows {
+        // `| path | l / a | l / a |`: four finite AE figures per row.
+        let figures: Vec<f64> = row
+            .split('|')
+            .skip(2)
+            .flat_map(|cell| cell.split('/'))
+            .filter_map(|v| v.trim().parse().ok())
+            .collect();
+        assert_eq!(figures.len(), 4, "{row}");
+        assert!(figures.iter().all(|v| v.is_finite() && *v < 1.0), "{row}");
+    }
 }
