@@ -63,6 +63,21 @@ step "host build (cc) = tuner-host evaluate --gains gains.h"
 diff "$tmp/host-evaluate.txt" "$tmp/host.txt"
 echo "= tuner-host evaluate, byte for byte"
 
+step "an identified, velocity-commanded plant (GAINS_PLANT_PARAMS with its [controller]) = tuner-host evaluate"
+# The plant the gains were tuned on travels in the header; both builds run it, not the
+# preset's defaults.
+"$tuner" --algorithm ep-plus --budget 60 --plant fopdt \
+    --plant-config "$root/tuner-host/tests/fixtures/velocity_fopdt.toml" \
+    --emit "$tmp/identified.h" --out "$tmp/identified-run" --quiet >/dev/null
+grep -q '^#define GAINS_PLANT_PARAMS_LEN 18u$' "$tmp/identified.h"
+evaluate "$tmp/identified.h" >"$tmp/host-evaluate-identified.txt"
+"$fw/run.sh" "$tmp/identified.h" >"$tmp/m4-identified.txt"
+"$fw/run.sh" --host "$tmp/identified.h" >"$tmp/host-identified.txt"
+cat "$tmp/m4-identified.txt"
+diff "$tmp/host-evaluate-identified.txt" "$tmp/m4-identified.txt"
+diff "$tmp/host-evaluate-identified.txt" "$tmp/host-identified.txt"
+echo "= tuner-host evaluate --gains <identified velocity-form gains.h>, byte for byte (QEMU and host)"
+
 step "a gains.h with a negative gain: exit 1, one line naming the field"
 sed 's/\.ki = [0-9.e-]*f/.ki = -1.0f/' "$fw/gains/gains.h" >"$tmp/bad.h"
 status=0

@@ -89,11 +89,20 @@ static int fail(const char *what, int32_t status) {
 }
 
 int main(void) {
+#ifdef GAINS_PLANT_PARAMS_LEN
+    /* The very plant the gains were tuned on: its parameters and [controller] section. */
+    int32_t status =
+        pid_plant_init_words(&plant, GAINS_PLANT, GAINS_PLANT_PARAMS, GAINS_PLANT_PARAMS_LEN);
+    if (status != PID_OK) {
+        return fail("GAINS_PLANT_PARAMS refused", status);
+    }
+#else
     int32_t status = pid_plant_init(&plant, GAINS_PLANT);
     if (status != PID_OK) {
         fprintf(stderr, "firmware-c: GAINS_PLANT %s is not a plant-model preset\n", GAINS_PLANT);
         return 1;
     }
+#endif
     status = dual_pid_init(&pid, &GAINS_CONFIG);
     if (status != PID_OK) {
         return fail("invalid GAINS_CONFIG", status);

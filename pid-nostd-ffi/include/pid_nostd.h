@@ -140,6 +140,9 @@
 // The preset name of `pid_plant_init`.
 #define PID_FIELD_PRESET 20
 
+// The parameter words of `pid_plant_init_words` (`GAINS_PLANT_PARAMS`).
+#define PID_FIELD_PLANT_PARAMS 21
+
 // A field this version cannot name (a newer `pid-nostd` reported it).
 #define PID_FIELD_UNKNOWN 255
 
@@ -151,9 +154,9 @@
 #define PID_F32_WORDS 26
 
 #if defined(PID_NOSTD_PLANT)
-// 64-bit words of a `PidPlant`: the largest preset (728 bytes on x86-64) and the word
+// 64-bit words of a `PidPlant`: the largest preset (about 800 bytes on x86-64, its controller setup included) and the word
 // that marks it initialised, with room to grow.
-#define PID_PLANT_WORDS 96
+#define PID_PLANT_WORDS 128
 #endif
 
 #if defined(PID_NOSTD_PLANT)
@@ -384,6 +387,22 @@ int32_t pid_terms(const struct PidF32 *pid, struct PidTermsF32 *out);
 // `plant` is NULL or points to a `PidPlant` nothing else uses during the call; `preset`
 // is NULL or a NUL-terminated string.
 int32_t pid_plant_init(struct PidPlant *plant, const char *preset);
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// The preset `preset` with the parameters `words` (`count` of them: a gains file's
+// `GAINS_PLANT_PARAMS`, as `plant_model::AnyPlant::to_words` wrote them, its
+// `[controller]` section included) at rest into `plant`: the very plant the gains were
+// tuned on. Returns `PID_OK`, `PID_ERROR_UNKNOWN_VALUE | PID_FIELD_PRESET`,
+// `PID_ERROR_OTHER | PID_FIELD_PLANT_PARAMS` for words the preset refuses, or the code of
+// a refused pointer.
+//
+// # Safety
+// As for `pid_plant_init`; `words` is NULL or valid for reads of `count` words.
+int32_t pid_plant_init_words(struct PidPlant *plant,
+                             const char *preset,
+                             const uint32_t *words,
+                             size_t count);
 #endif
 
 #if defined(PID_NOSTD_PLANT)

@@ -92,6 +92,8 @@ pub const PID_FIELD_CONFIG: i32 = 18;
 pub const PID_FIELD_OUT: i32 = 19;
 /// The preset name of `pid_plant_init`.
 pub const PID_FIELD_PRESET: i32 = 20;
+/// The parameter words of `pid_plant_init_words` (`GAINS_PLANT_PARAMS`).
+pub const PID_FIELD_PLANT_PARAMS: i32 = 21;
 /// A field this version cannot name (a newer `pid-nostd` reported it).
 pub const PID_FIELD_UNKNOWN: i32 = 0xFF;
 
@@ -99,7 +101,7 @@ pub const PID_FIELD_UNKNOWN: i32 = 0xFF;
 pub const PID_CHANNEL_ANGULAR: i32 = 0x1000;
 
 /// The fields, by code, as C and `pid-nostd` name them.
-const FIELDS: [(i32, &str); 20] = [
+const FIELDS: [(i32, &str); 21] = [
     (PID_FIELD_KP, "kp"),
     (PID_FIELD_KI, "ki"),
     (PID_FIELD_KD, "kd"),
@@ -120,6 +122,7 @@ const FIELDS: [(i32, &str); 20] = [
     (PID_FIELD_CONFIG, "config"),
     (PID_FIELD_OUT, "out"),
     (PID_FIELD_PRESET, "preset"),
+    (PID_FIELD_PLANT_PARAMS, "plant_params"),
 ];
 
 /// The field code of a name `pid-nostd` reports.

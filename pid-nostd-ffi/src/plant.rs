@@ -5,7 +5,10 @@
 #![allow(unsafe_code)] // `#[no_mangle]`; every pointer goes through `crate::storage`.
 
 use crate::config::PidTwistF32;
-use crate::error::{self, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_FIELD_STORAGE};
+use crate::error::{
+    self, PID_ERROR_NULL, PID_ERROR_OTHER, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PLANT_PARAMS,
+    PID_FIELD_PRESET, PID_FIELD_STORAGE,
+};
 use crate::storage::{self, fits, magic, Storage};
 use core::fmt::{self, Write};
 use core::mem::{size_of, MaybeUninit};
@@ -14,9 +17,9 @@ use plant_model::{AnyPlant, Plant, Route};
 #[path = "../../examples/firmware/src/shortest.rs"]
 mod shortest; // one formatter for both firmwares; its host check covers both
 
-/// 64-bit words of a `PidPlant`: the largest preset (728 bytes on x86-64) and the word
+/// 64-bit words of a `PidPlant`: the largest preset (about 800 bytes on x86-64, its controller setup included) and the word
 /// that marks it initialised, with room to grow.
-pub const PID_PLANT_WORDS: usize = 96;
+pub const PID_PLANT_WORDS: usize = 128;
 
 /// Storage for a plant-model preset (caller-owned; zero is "not initialised"), aligned
 /// to 8 bytes (the noise generator's state is 64-bit).
@@ -85,6 +88,41 @@ pub unsafe extern "C" fn pid_plant_init(
     error::status((|| {
         let name = name.map_err(|r| error::refused(r, PID_FIELD_PRESET))?;
         let value = AnyPlant::preset(name).ok_or(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_PRESET)?;
+        // SAFETY: `plant` is NULL or a `PidPlant` nothing else uses (the contract).
+        unsafe { storage::init(plant, value) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
+    })())
+}
+
+/// The preset `preset` with the parameters `words` (`count` of them: a gains file's
+/// `GAINS_PLANT_PARAMS`, as `plant_model::AnyPlant::to_words` wrote them, its
+/// `[controller]` section included) at rest into `plant`: the very plant the gains were
+/// tuned on. Returns `PID_OK`, `PID_ERROR_UNKNOWN_VALUE | PID_FIELD_PRESET`,
+/// `PID_ERROR_OTHER | PID_FIELD_PLANT_PARAMS` for words the preset refuses, or the code of
+/// a refused pointer.
+///
+/// # Safety
+/// As for `pid_plant_init`; `words` is NULL or valid for reads of `count` words.
+#[no_mangle]
+pub unsafe extern "C" fn pid_plant_init_words(
+    plant: *mut PidPlant,
+    preset: *const core::ffi::c_char,
+    words: *const u32,
+    count: usize,
+) -> i32 {
+    // SAFETY: `preset` is NULL or NUL-terminated, unchanged during the call (the contract).
+    let name = unsafe { storage::read_c_str(preset) };
+    error::status((|| {
+        let name = name.map_err(|r| error::refused(r, PID_FIELD_PRESET))?;
+        if AnyPlant::preset(name).is_none() {
+            return Err(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_PRESET);
+        }
+        if words.is_null() || !words.is_aligned() {
+            return Err(PID_ERROR_NULL | PID_FIELD_PLANT_PARAMS);
+        }
+        // SAFETY: not NULL, aligned, valid for `count` reads (the contract).
+        let words = unsafe { core::slice::from_raw_parts(words, count) };
+        let value = AnyPlant::from_words(name, words)
+            .map_err(|_| PID_ERROR_OTHER | PID_FIELD_PLANT_PARAMS)?;
         // SAFETY: `plant` is NULL or a `PidPlant` nothing else uses (the contract).
         unsafe { storage::init(plant, value) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
     })())

@@ -9,6 +9,7 @@
 //! `y_{k+1} = a·y_k + K·(1 − a)·u_{k−d}`). From rest under a unit command from sample 0,
 //! `y_k = K·(1 − exp(−(k·T − θ)/τ))` for `k·T >= θ`, else 0, for any `θ`.
 
+use crate::controller_setup::{Actuator, ControllerSetup};
 use crate::dead_time::{DeadTime, InputHistory};
 use crate::error::{finite, positive, PlantError};
 use crate::noise::{NoiseSource, SensorNoise};
@@ -113,6 +114,7 @@ pub struct Fopdt {
     pub(crate) linear: Channel,
     pub(crate) angular: Channel,
     pub(crate) noise: NoiseSource,
+    pub(crate) actuator: Actuator,
 }
 
 impl Fopdt {
@@ -128,6 +130,7 @@ impl Fopdt {
             linear: Channel::new(&linear)?,
             angular: Channel::new(&angular)?,
             noise: NoiseSource::new(SensorNoise::new(0.0, 0.0, 0)),
+            actuator: Actuator::unchecked(ControllerSetup::TEXTBOOK),
         })
     }
 
@@ -145,6 +148,20 @@ impl Fopdt {
     pub fn params(&self) -> Twist<FopdtParams> {
         self.params
     }
+
+    /// The same plant with the controller setup `setup` (its `[controller]` section).
+    ///
+    /// # Errors
+    /// [`PlantError::Invalid`] naming the first bad key.
+    pub fn with_controller(mut self, setup: ControllerSetup) -> Result<Self, PlantError> {
+        self.actuator = Actuator::new(setup)?;
+        Ok(self)
+    }
+
+    /// The controller setup the plant is tuned with.
+    pub fn controller_setup(&self) -> &ControllerSetup {
+        self.actuator.setup()
+    }
 }
 
 impl Plant for Fopdt {
@@ -152,6 +169,7 @@ impl Plant for Fopdt {
         self.linear.reset();
         self.angular.reset();
         self.noise.reset();
+        self.actuator.reset();
     }
 
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
@@ -177,7 +195,15 @@ impl Plant for Fopdt {
 
 impl Fopdt {
     #[inline(always)]
-    fn step_inline(&mut self, command: Twist<f32>) -> Twist<f32> {
+    fn step_inline(&mut self, output: Twist<f32>) -> Twist<f32> {
+        let command = self.actuator.command(output);
+        self.step_input(command)
+    }
+
+    /// One period with `command` as the plant's own input, past the controller setup's
+    /// command shaping (a live robot's `cmd_vel` as `tuner-host ros2 robot` receives it).
+    #[inline(always)]
+    pub fn step_input(&mut self, command: Twist<f32>) -> Twist<f32> {
         let y = Twist::new(
             self.linear.step(command.linear),
             self.angular.step(command.angular),

@@ -98,6 +98,7 @@ impl<const L: usize> FopdtLanes<L> {
             ChannelLanes::<L>::same_plant(&p.linear, &first.linear)
                 && ChannelLanes::<L>::same_plant(&p.angular, &first.angular)
                 && p.noise.is_silent()
+                && p.controller_setup().command == crate::CommandForm::Effort
         };
         if !same(first) || !rest.iter().all(same) {
             return None;

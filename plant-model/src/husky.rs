@@ -74,6 +74,8 @@
 //! `extra_delay_samples`), as from a motor MCU reporting its previous period; optional
 //! Gaussian noise on top.
 
+use crate::command::CommandForm;
+use crate::controller_setup::ControllerSetup;
 use crate::delay::DelayLine;
 use crate::lanes::F32s;
 use crate::noise::NoiseSource;
@@ -111,6 +113,7 @@ pub struct Husky {
     residue_right: f32,
     delay: DelayLine,
     noise: NoiseSource,
+    setup: ControllerSetup,
 }
 
 /// Every per-step constant, fixed by the parameters.
@@ -304,12 +307,35 @@ impl Husky {
             residue_right: 0.0,
             delay: DelayLine::new(1 + usize::from(params.extra_delay_samples)),
             noise: NoiseSource::new(params.noise),
+            setup: ControllerSetup::HUSKY,
         })
     }
 
     /// The parameters the model was built from.
     pub fn params(&self) -> &HuskyParams {
         &self.params
+    }
+
+    /// The same model with the controller setup `setup` (its `[controller]` section).
+    /// The model takes motor effort, so the setup must be in effort form.
+    ///
+    /// # Errors
+    /// [`PlantError::Invalid`] naming the first bad key; `command` for velocity form.
+    pub fn with_controller(mut self, setup: ControllerSetup) -> Result<Self, PlantError> {
+        setup.validate()?;
+        if setup.command != CommandForm::Effort {
+            return Err(PlantError::Invalid {
+                name: "command",
+                reason: "must be \"effort\" for husky (the model takes motor effort)",
+            });
+        }
+        self.setup = setup;
+        Ok(self)
+    }
+
+    /// The controller setup the model is tuned with.
+    pub fn controller_setup(&self) -> &ControllerSetup {
+        &self.setup
     }
 
     /// The true body velocity now (not the delayed, quantized measurement): forward m/s,

@@ -43,6 +43,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod command;
 pub mod conditions;
 pub mod controller_setup;
 mod dead_time;
@@ -63,7 +64,9 @@ pub mod route;
 mod sopdt;
 mod words;
 
+pub use command::{ChannelLimits, CommandForm, CommandLimits, CommandShaper};
 pub use conditions::{ConditionBounds, Conditions, Terrain};
+pub use controller_setup::{AntiWindupKind, ControllerSetup, DerivativeSource};
 pub use dead_time::MAX_DEAD_TIME_SAMPLES;
 pub use episode::{
     run_episode, run_episode_carry_over, run_episode_observed, run_episodes, EpisodeReport,
@@ -81,7 +84,7 @@ pub use noise::SensorNoise;
 pub use plant::{AnyPlant, Plant};
 pub use route::{DynamicRouteConfig, Route, Segment, Shape, MAX_SEGMENTS};
 pub use sopdt::{Sopdt, SopdtParams};
-pub use words::{Words, MAX_WORDS};
+pub use words::{Words, CONTROLLER_WORD_NAMES, MAX_WORDS};
 
 /// The control period, s: the paper's 50 samples per second.
 pub const SAMPLE_TIME_S: f32 = 0.02;

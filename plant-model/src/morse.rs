@@ -16,6 +16,8 @@
 //! a period is the command of the period before (MORSE's one frame late), and a P-only
 //! controller gives `e_{k+1} = (1 − kp)·e_k`.
 
+use crate::command::{CommandForm, CommandShaper};
+use crate::controller_setup::ControllerSetup;
 use crate::delay::{DelayLine, MAX_DELAY_SAMPLES};
 use crate::error::{at_most, non_negative, positive_or_inf, PlantError};
 use crate::noise::{NoiseSource, SensorNoise};
@@ -99,7 +101,11 @@ pub struct MorseLike {
     alpha: f32,
     /// Largest velocity change per sample, linear and angular.
     max_step: Twist<f32>,
-    command: Twist<f32>,
+    /// The accumulated command (`c_k = c_{k−1} + u_k`, unlimited by default).
+    command: CommandShaper,
+    /// The velocity command of the last period (accumulated or told).
+    told: Twist<f32>,
+    setup: ControllerSetup,
     velocity: Twist<f32>,
     delay: DelayLine,
     noise: NoiseSource,
@@ -124,7 +130,9 @@ impl MorseLike {
                 params.max_linear_accel_m_s2 * SAMPLE_TIME_S,
                 params.max_angular_accel_rad_s2 * SAMPLE_TIME_S,
             ),
-            command: Twist::new(0.0, 0.0),
+            command: CommandShaper::new(ControllerSetup::MORSE.command_limits()),
+            told: Twist::new(0.0, 0.0),
+            setup: ControllerSetup::MORSE,
             velocity: Twist::new(0.0, 0.0),
             delay: DelayLine::new(usize::from(params.extra_delay_samples)),
             noise: NoiseSource::new(params.noise),
@@ -138,7 +146,31 @@ impl MorseLike {
 
     /// The accumulated velocity command (what MORSE's actuator was last told).
     pub fn command(&self) -> Twist<f32> {
-        self.command
+        self.told
+    }
+
+    /// The same plant with the controller setup `setup` (its `[controller]` section),
+    /// which must be in velocity form: the plant accumulates the controller's output into
+    /// its velocity command, within the setup's limits.
+    ///
+    /// # Errors
+    /// [`PlantError::Invalid`] naming the first bad key; `command` for effort form.
+    pub fn with_controller(mut self, setup: ControllerSetup) -> Result<Self, PlantError> {
+        setup.validate()?;
+        if setup.command != CommandForm::Velocity {
+            return Err(PlantError::Invalid {
+                name: "command",
+                reason: "must be \"velocity\" for morse-like (it accumulates its command)",
+            });
+        }
+        self.setup = setup;
+        self.command = CommandShaper::new(setup.command_limits());
+        Ok(self)
+    }
+
+    /// The controller setup the plant is tuned with.
+    pub fn controller_setup(&self) -> &ControllerSetup {
+        &self.setup
     }
 
     /// The true velocity now.
@@ -165,7 +197,8 @@ fn approach(v: f32, target: f32, alpha: f32, max_step: f32) -> f32 {
 
 impl Plant for MorseLike {
     fn reset(&mut self) {
-        self.command = Twist::new(0.0, 0.0);
+        self.command.reset();
+        self.told = Twist::new(0.0, 0.0);
         self.velocity = Twist::new(0.0, 0.0);
         self.delay.reset();
         self.noise.reset();
@@ -173,9 +206,8 @@ impl Plant for MorseLike {
 
     #[inline]
     fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
-        self.command.linear += command.linear;
-        self.command.angular += command.angular;
-        self.advance()
+        let velocity = self.command.next(command);
+        self.advance(velocity)
     }
 }
 
@@ -185,13 +217,13 @@ impl MorseLike {
     /// sends the command (`tuner-host ros2`). Feeding it the running sum of the PID
     /// outputs, added in `f32` in the same order, gives exactly [`Plant::step`]'s result.
     pub fn step_velocity_command(&mut self, velocity: Twist<f32>) -> Twist<f32> {
-        self.command = velocity;
-        self.advance()
+        self.advance(velocity)
     }
 
-    /// The period after the command is set: delay, lag and acceleration limit.
-    fn advance(&mut self) -> Twist<f32> {
-        let target = self.delay.push(self.command);
+    /// The period under the velocity command `command`: delay, lag and acceleration limit.
+    fn advance(&mut self, command: Twist<f32>) -> Twist<f32> {
+        self.told = command;
+        let target = self.delay.push(command);
         self.velocity = Twist::new(
             approach(
                 self.velocity.linear,

@@ -1,5 +1,7 @@
 //! The plant interface, and the four presets behind one type.
 
+use crate::controller_setup::ControllerSetup;
+use crate::PlantError;
 use crate::{
     Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, Sopdt, SopdtParams,
 };
@@ -88,6 +90,43 @@ impl AnyPlant {
             Self::MorseLike(_) => "morse-like",
             Self::Fopdt(_) => "fopdt",
             Self::Sopdt(_) => "sopdt",
+        }
+    }
+
+    /// The controller setup this plant is tuned with (its `[controller]` section; the
+    /// preset's own unless [`AnyPlant::with_controller`] set another).
+    pub fn controller_setup(&self) -> ControllerSetup {
+        match self {
+            Self::Husky(p) => *p.controller_setup(),
+            Self::MorseLike(p) => *p.controller_setup(),
+            Self::Fopdt(p) => *p.controller_setup(),
+            Self::Sopdt(p) => *p.controller_setup(),
+        }
+    }
+
+    /// The same plant with the controller setup `setup`.
+    ///
+    /// # Errors
+    /// [`PlantError::Invalid`] naming the first bad key, or `command` for a form the
+    /// preset cannot take (`husky` takes effort, `morse-like` accumulates velocity).
+    pub fn with_controller(self, setup: ControllerSetup) -> Result<Self, PlantError> {
+        Ok(match self {
+            Self::Husky(p) => Self::Husky(p.with_controller(setup)?),
+            Self::MorseLike(p) => Self::MorseLike(p.with_controller(setup)?),
+            Self::Fopdt(p) => Self::Fopdt(p.with_controller(setup)?),
+            Self::Sopdt(p) => Self::Sopdt(p.with_controller(setup)?),
+        })
+    }
+
+    /// One period with `command` as the plant's own input, past the controller setup's
+    /// command shaping: what a robot served on ROS 2 does with the `cmd_vel` it receives
+    /// (the sender shaped it). In effort form the same as [`Plant::step`].
+    pub fn step_input(&mut self, command: Twist<f32>) -> Twist<f32> {
+        match self {
+            Self::Husky(p) => p.step(command),
+            Self::MorseLike(p) => p.step_velocity_command(command),
+            Self::Fopdt(p) => p.step_input(command),
+            Self::Sopdt(p) => p.step_input(command),
         }
     }
 }

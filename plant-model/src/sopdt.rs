@@ -13,6 +13,7 @@
 //! A separate preset rather than an option of `fopdt`: `FopdtParams` keeps its three
 //! fields (SPEC §4), and a `PLANT = "sopdt"` file says what it was tuned on.
 
+use crate::controller_setup::{Actuator, ControllerSetup};
 use crate::dead_time::{DeadTime, InputHistory};
 use crate::error::{finite, non_negative, positive, PlantError};
 use crate::noise::{NoiseSource, SensorNoise};
@@ -154,6 +155,7 @@ pub struct Sopdt {
     linear: Channel,
     angular: Channel,
     noise: NoiseSource,
+    actuator: Actuator,
 }
 
 impl Sopdt {
@@ -169,6 +171,7 @@ impl Sopdt {
             linear: Channel::new(&linear)?,
             angular: Channel::new(&angular)?,
             noise: NoiseSource::new(SensorNoise::new(0.0, 0.0, 0)),
+            actuator: Actuator::unchecked(ControllerSetup::TEXTBOOK),
         })
     }
 
@@ -186,6 +189,20 @@ impl Sopdt {
     pub fn params(&self) -> Twist<SopdtParams> {
         self.params
     }
+
+    /// The same plant with the controller setup `setup` (its `[controller]` section).
+    ///
+    /// # Errors
+    /// [`PlantError::Invalid`] naming the first bad key.
+    pub fn with_controller(mut self, setup: ControllerSetup) -> Result<Self, PlantError> {
+        self.actuator = Actuator::new(setup)?;
+        Ok(self)
+    }
+
+    /// The controller setup the plant is tuned with.
+    pub fn controller_setup(&self) -> &ControllerSetup {
+        self.actuator.setup()
+    }
 }
 
 impl Plant for Sopdt {
@@ -193,9 +210,19 @@ impl Plant for Sopdt {
         self.linear.reset();
         self.angular.reset();
         self.noise.reset();
+        self.actuator.reset();
     }
 
-    fn step(&mut self, command: Twist<f32>) -> Twist<f32> {
+    fn step(&mut self, output: Twist<f32>) -> Twist<f32> {
+        let command = self.actuator.command(output);
+        self.step_input(command)
+    }
+}
+
+impl Sopdt {
+    /// One period with `command` as the plant's own input, past the controller setup's
+    /// command shaping (a live robot's `cmd_vel` as `tuner-host ros2 robot` receives it).
+    pub fn step_input(&mut self, command: Twist<f32>) -> Twist<f32> {
         let y = Twist::new(
             self.linear.step(command.linear),
             self.angular.step(command.angular),

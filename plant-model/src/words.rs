@@ -3,14 +3,16 @@
 //! without a parser or an allocator, so firmware rebuilds the very plant the gains were
 //! tuned on. [`AnyPlant::word_names`] says what each word is.
 
+use crate::command::{ChannelLimits, CommandForm};
+use crate::controller_setup::{AntiWindupKind, ControllerSetup, DerivativeSource};
 use crate::noise::SensorNoise;
 use crate::{
     AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, PlantError,
     Sopdt, SopdtParams,
 };
 
-/// The most words a preset's parameters take (the Husky's).
-pub const MAX_WORDS: usize = 20;
+/// The most words a preset's parameters take (the Husky's, with a controller setup).
+pub const MAX_WORDS: usize = 32;
 
 /// A plant's parameters as words, see [`AnyPlant::to_words`].
 pub type Words = heapless::Vec<u32, MAX_WORDS>;
@@ -69,6 +71,23 @@ const HUSKY_NAMES: [&str; 20] = [
     "noise.seed (high 32 bits)",
 ];
 
+/// The words of a controller setup, after the preset's when it is not the preset's own.
+/// An enum is its index in the list the name gives.
+pub const CONTROLLER_WORD_NAMES: [&str; 12] = [
+    "controller.command (0 effort, 1 velocity)",
+    "controller.sample_time_s",
+    "controller.anti_windup (0 none, 1 conditional, 2 back-calculation)",
+    "controller.tracking_time_s",
+    "controller.derivative_on (0 measurement, 1 error)",
+    "controller.derivative_filter_s",
+    "controller.linear.output_min",
+    "controller.linear.output_max",
+    "controller.linear.rate_limit",
+    "controller.angular.output_min",
+    "controller.angular.output_max",
+    "controller.angular.rate_limit",
+];
+
 /// Reads words in order; a missing word reads as an error naming the field.
 struct Reader<'a> {
     words: core::slice::Iter<'a, u32>,
@@ -104,6 +123,46 @@ impl Reader<'_> {
         Ok(SensorNoise::new(linear, angular, low | (high << 32)))
     }
 
+    fn controller(&mut self) -> Result<ControllerSetup, PlantError> {
+        let command = match self.small::<u8>()? {
+            0 => CommandForm::Effort,
+            1 => CommandForm::Velocity,
+            _ => return Err(bad_enum("controller.command")),
+        };
+        let sample_time_s = self.f32()?;
+        let anti_windup = match self.small::<u8>()? {
+            0 => AntiWindupKind::None,
+            1 => AntiWindupKind::Conditional,
+            2 => AntiWindupKind::BackCalculation,
+            _ => return Err(bad_enum("controller.anti_windup")),
+        };
+        let tracking_time_s = self.f32()?;
+        let derivative_on = match self.small::<u8>()? {
+            0 => DerivativeSource::Measurement,
+            1 => DerivativeSource::Error,
+            _ => return Err(bad_enum("controller.derivative_on")),
+        };
+        let derivative_filter_s = self.f32()?;
+        let mut channel = || -> Result<ChannelLimits, PlantError> {
+            Ok(ChannelLimits {
+                output_min: self.f32()?,
+                output_max: self.f32()?,
+                rate_limit: self.f32()?,
+            })
+        };
+        let (linear, angular) = (channel()?, channel()?);
+        Ok(ControllerSetup {
+            command,
+            sample_time_s,
+            anti_windup,
+            tracking_time_s,
+            derivative_on,
+            derivative_filter_s,
+            linear,
+            angular,
+        })
+    }
+
     fn finish(mut self) -> Result<(), PlantError> {
         match self.words.next() {
             None => Ok(()),
@@ -111,6 +170,44 @@ impl Reader<'_> {
                 name: "PLANT_PARAMS",
                 reason: "has more words than the preset's parameters",
             }),
+        }
+    }
+}
+
+fn bad_enum(name: &'static str) -> PlantError {
+    PlantError::Invalid {
+        name,
+        reason: "is not one of the values its name lists",
+    }
+}
+
+fn push_controller(out: &mut Words, s: &ControllerSetup) {
+    let command = match s.command {
+        CommandForm::Effort => 0,
+        CommandForm::Velocity => 1,
+    };
+    let anti_windup = match s.anti_windup {
+        AntiWindupKind::None => 0,
+        AntiWindupKind::Conditional => 1,
+        AntiWindupKind::BackCalculation => 2,
+    };
+    let derivative_on = match s.derivative_on {
+        DerivativeSource::Measurement => 0,
+        DerivativeSource::Error => 1,
+    };
+    for word in [
+        command,
+        s.sample_time_s.to_bits(),
+        anti_windup,
+        s.tracking_time_s.to_bits(),
+        derivative_on,
+        s.derivative_filter_s.to_bits(),
+    ] {
+        let _ = out.push(word);
+    }
+    for c in [s.linear, s.angular] {
+        for v in [c.output_min, c.output_max, c.rate_limit] {
+            let _ = out.push(v.to_bits());
         }
     }
 }
@@ -125,6 +222,9 @@ fn push_noise(out: &mut Words, noise: &SensorNoise) {
 impl AnyPlant {
     /// What each of [`AnyPlant::to_words`]'s words is, for the preset `name` (empty for
     /// another name).
+    ///
+    /// A controller setup other than the preset's follows these words, as
+    /// [`CONTROLLER_WORD_NAMES`] lists them; [`AnyPlant::word_name`] names any word.
     pub fn word_names(name: &str) -> &'static [&'static str] {
         match name {
             "fopdt" => &FOPDT_NAMES,
@@ -132,6 +232,19 @@ impl AnyPlant {
             "morse-like" => &MORSE_NAMES,
             "husky" => &HUSKY_NAMES,
             _ => &[],
+        }
+    }
+
+    /// What the `i`-th word of preset `name`'s [`AnyPlant::to_words`] is.
+    pub fn word_name(name: &str, i: usize) -> &'static str {
+        let own = Self::word_names(name);
+        match own.get(i) {
+            Some(n) => n,
+            None => i
+                .checked_sub(own.len())
+                .and_then(|j| CONTROLLER_WORD_NAMES.get(j))
+                .copied()
+                .unwrap_or("(extra word)"),
         }
     }
 
@@ -191,6 +304,10 @@ impl AnyPlant {
                 let _ = out.push(u32::from(p.substeps));
                 push_noise(&mut out, &p.noise);
             }
+        }
+        let setup = self.controller_setup();
+        if ControllerSetup::preset(self.name()) != Some(setup) {
+            push_controller(&mut out, &setup);
         }
         out
     }
@@ -263,7 +380,14 @@ impl AnyPlant {
                 })
             }
         };
+        // Exactly a controller block, or nothing more.
+        if r.words.len() != CONTROLLER_WORD_NAMES.len() {
+            r.finish()?;
+            return Ok(plant);
+        }
+        r.names = CONTROLLER_WORD_NAMES.iter();
+        let setup = r.controller()?;
         r.finish()?;
-        Ok(plant)
+        plant.with_controller(setup)
     }
 }

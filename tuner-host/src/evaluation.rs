@@ -8,6 +8,7 @@
 //! - [`lanes`]: a batch's episodes from rest, eight at a time in lockstep;
 //! - [`objective`]: the training objectives beyond the paper's.
 
+pub mod controller_toml;
 pub mod episode;
 pub mod fitness;
 pub mod lanes;

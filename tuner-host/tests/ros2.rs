@@ -186,6 +186,69 @@ fn lockstep_evaluate_is_the_offline_evaluate_bit_for_bit() {
 }
 
 #[test]
+fn lockstep_evaluate_is_the_offline_evaluate_bit_for_bit_for_an_identified_plant_of_each_command_form(
+) {
+    let _one = serial();
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    for (domain, form) in [(171u16, "velocity"), (172, "effort")] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let plant = fixtures.join(format!("{form}_fopdt.toml"));
+        let plant = plant.to_str().expect("utf-8 path");
+        // Gains tuned on the identified plant, with its [controller] section.
+        let o = run(
+            &[
+                "--algorithm",
+                "ep-plus",
+                "--plant",
+                "fopdt",
+                "--plant-config",
+                plant,
+                "--budget",
+                "100",
+                "--emit",
+                "gains.rs",
+                "--out",
+                "offline",
+                "--quiet",
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let _robot = robot(
+            domain,
+            &["--plant", "fopdt", "--plant-config", plant, "--lockstep"],
+        );
+        for route in ["train", "test"] {
+            let o = run(
+                &[
+                    "ros2",
+                    "evaluate",
+                    "--gains",
+                    "gains.rs",
+                    "--route",
+                    route,
+                    "--lockstep",
+                    "--domain-id",
+                    &domain.to_string(),
+                ],
+                dir.path(),
+            );
+            assert!(o.status.success(), "{form}: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains(&format!("live: command={form}")),
+                "{}",
+                stderr(&o)
+            );
+            assert_eq!(
+                first_line(&o),
+                offline_line(dir.path(), route),
+                "{form} {route}"
+            );
+        }
+    }
+}
+
+#[test]
 fn real_time_evaluate_is_within_ten_percent_of_offline() {
     let _one = serial();
     let dir = tempfile::tempdir().expect("tempdir");

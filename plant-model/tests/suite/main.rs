@@ -3,6 +3,7 @@
 //! its counting global allocator must not watch the other tests.
 
 mod closed_form;
+mod command_shaping;
 mod conditions;
 mod husky;
 mod lane_traits;

@@ -50,3 +50,52 @@ fn bad_words_are_refused_by_name() {
         "PLANT"
     );
 }
+
+#[test]
+fn a_controller_setup_other_than_the_presets_travels_with_the_words() {
+    use plant_model::{ChannelLimits, CommandForm, ControllerSetup, CONTROLLER_WORD_NAMES};
+    let setup = ControllerSetup::identified(CommandForm::Velocity, 0.8, 1.2);
+    for name in ["fopdt", "sopdt"] {
+        let plant = AnyPlant::preset(name)
+            .unwrap()
+            .with_controller(setup)
+            .unwrap();
+        let words = plant.to_words();
+        let own = AnyPlant::word_names(name).len();
+        assert_eq!(words.len(), own + CONTROLLER_WORD_NAMES.len());
+        assert_eq!(
+            AnyPlant::word_name(name, own + 7),
+            "controller.linear.output_max"
+        );
+        let back = AnyPlant::from_words(name, &words).unwrap();
+        assert_eq!(back.controller_setup(), setup, "{name}");
+        assert_eq!(back, plant, "{name}");
+    }
+    // The preset's own setup adds no word (the files of earlier rounds stay as they were).
+    let plain = AnyPlant::preset("fopdt").unwrap();
+    assert_eq!(plain.to_words().len(), 6);
+    // A bad block is refused by name.
+    let mut bad = AnyPlant::preset("fopdt")
+        .unwrap()
+        .with_controller(ControllerSetup {
+            linear: ChannelLimits::symmetric(2.0),
+            ..ControllerSetup::TEXTBOOK
+        })
+        .unwrap()
+        .to_words()
+        .to_vec();
+    bad[6] = 7;
+    let err = AnyPlant::from_words("fopdt", &bad).unwrap_err();
+    assert_eq!(err.name(), "controller.command");
+    // Husky takes effort, morse-like accumulates velocity: the other form is refused.
+    let husky = AnyPlant::preset("husky").unwrap();
+    assert_eq!(husky.with_controller(setup).unwrap_err().name(), "command");
+    let morse = AnyPlant::preset("morse-like").unwrap();
+    assert_eq!(
+        morse
+            .with_controller(ControllerSetup::TEXTBOOK)
+            .unwrap_err()
+            .name(),
+        "command"
+    );
+}

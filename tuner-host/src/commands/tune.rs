@@ -335,6 +335,20 @@ pub fn command_with(
             "interrupted before the first generation; nothing written",
         ));
     };
+    // A live run's winner, on the robot: what the summary, the report and the gains file
+    // lead with.
+    let ae_live = if live && !result.interrupted {
+        let mut on_robot = |route: &Route| match objective.rerun(&result.config, route) {
+            Some(Ok(f)) => Ok(Some(f)),
+            Some(Err(e)) => Err(Failure::new(format!("the winner on the robot: {e}"))),
+            None => Ok(None),
+        };
+        let train = on_robot(&Route::train())?;
+        let test = on_robot(&Route::test())?;
+        train.zip(test)
+    } else {
+        None
+    };
     let verdict = verdict::judge(
         &reporter,
         &result.config,
@@ -358,6 +372,7 @@ pub fn command_with(
         plant_config: args.plant_config.as_deref(),
         result: &result,
         verdict: &verdict,
+        live: ae_live,
     };
     report::write(&out, durability, &run, &reporter, args.plot).map_err(Failure::new)?;
     // An interrupted run's best is not the run's result: never let it replace a gains file.
@@ -367,6 +382,7 @@ pub fn command_with(
         .filter(|_| !result.interrupted && !refused);
     if let Some(path) = emit {
         let mut file = run_files::gains_file(&settings, args.plant.name(), &result, &verdict);
+        file.ae_live = ae_live;
         // Firmware cannot read TOML: a plant from --plant-config rides along as words
         // (`PLANT_PARAMS`), so `evaluate` and the firmware rebuild the very plant.
         if args.plant_config.is_some() {
@@ -375,7 +391,10 @@ pub fn command_with(
         run_files::write_gains(path, &file).map_err(Failure::new)?;
     }
     if !args.quiet {
-        let mut text = run_files::summary_markdown(experiment, &result);
+        let mut text = ae_live
+            .as_ref()
+            .map_or_else(String::new, report::live_lines);
+        text.push_str(&run_files::summary_markdown(experiment, &result));
         text.push_str(&format!("outputs in {}\n", out.display()));
         match &args.emit {
             Some(path) if result.interrupted => {

@@ -23,6 +23,17 @@ pub trait Objective {
     fn complete(&self) -> bool {
         true
     }
+
+    /// The winner `config` re-run from rest on `route` on what the candidates were scored
+    /// on, when that is not the run's model (a live robot, `ros2 tune`): its AE pair, or
+    /// why it could not run. `None` for a model, whose re-run is the reporter's.
+    fn rerun(
+        &mut self,
+        _config: &pid_nostd::DualPidConfig<f32>,
+        _route: &plant_model::Route,
+    ) -> Option<Result<Fitness, String>> {
+        None
+    }
 }
 
 /// Any `FnMut(&[Genome]) -> Vec<Fitness>` is an objective (analytic test functions).

@@ -183,5 +183,17 @@ pub fn default_toml(preset: PlantName) -> Result<String, String> {
             }
         }
     }
+    let setup = plant_model::ControllerSetup::preset(name)
+        .ok_or_else(|| format!("no controller setup for `{name}`"))?;
+    out.push_str(CONTROLLER_DOC);
+    out.push_str(&super::controller_toml::render(&setup));
     Ok(out.trim_end().to_string() + "\n")
 }
+
+/// What the `[controller]` section is, before it (docs/controller-section.md has each key).
+const CONTROLLER_DOC: &str = "\n# How the controller meets the plant (docs/controller-section.md): command = \"effort\"\n\
+# (the PID output is the actuator command) or \"velocity\" (it is added to a velocity command,\n\
+# a ROS robot's cmd_vel); sample_time_s must be 0.02; anti_windup = \"none\" | \"conditional\" |\n\
+# \"back-calculation\" (tracking_time_s 0 = automatic); derivative_on = \"measurement\" | \"error\";\n\
+# derivative_filter_s in s (0 = none); per channel the command range [output_min, output_max]\n\
+# (effort units, or m/s and rad/s in velocity form) and rate_limit per second (inf = none).\n";

@@ -91,9 +91,20 @@ fn other_presets_reading(text: &str, name: PlantName) -> Vec<&'static str> {
         .collect()
 }
 
-fn read_toml<T: serde::de::DeserializeOwned>(path: &Path, name: PlantName) -> Result<T, Failure> {
+/// The file's text: the preset's parameters and its `[controller]` section apart (see
+/// [`super::controller_toml::split`]).
+fn read_text(path: &Path) -> Result<(String, String), Failure> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::new(format!("--plant-config {}: {e}", path.display())))?;
+    Ok(super::controller_toml::split(&text))
+}
+
+fn read_toml<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    text: &str,
+    name: PlantName,
+) -> Result<T, Failure> {
+    let text = text.to_string();
     // The parameters of one preset can read as another's (sopdt's keys include fopdt's,
     // every key has a default): a file that says whose it is must be given to that one.
     if let Some(named) = preset_named_in(&text).filter(|n| *n != name.name()) {
@@ -144,27 +155,47 @@ pub fn load(name: PlantName, config: Option<&Path>) -> Result<AnyPlant, Failure>
         );
         Failure::new(format!("{origin}: {e}"))
     };
-    Ok(match name {
+    let texts = config.map(read_text).transpose()?;
+    let file = config.zip(texts.as_ref());
+    let plant = match name {
         PlantName::Husky => {
-            let params: HuskyParams =
-                config.map_or_else(|| Ok(HuskyParams::default()), |p| read_toml(p, name))?;
+            let params: HuskyParams = match file {
+                Some((p, (t, _))) => read_toml(p, t, name)?,
+                None => HuskyParams::default(),
+            };
             AnyPlant::Husky(Husky::new(params).map_err(bad)?)
         }
         PlantName::MorseLike => {
-            let params: MorseLikeParams =
-                config.map_or_else(|| Ok(MorseLikeParams::default()), |p| read_toml(p, name))?;
+            let params: MorseLikeParams = match file {
+                Some((p, (t, _))) => read_toml(p, t, name)?,
+                None => MorseLikeParams::default(),
+            };
             AnyPlant::MorseLike(MorseLike::new(params).map_err(bad)?)
         }
         PlantName::Fopdt => {
-            let params: FopdtConfig =
-                config.map_or_else(|| Ok(FopdtConfig::default()), |p| read_toml(p, name))?;
+            let params: FopdtConfig = match file {
+                Some((p, (t, _))) => read_toml(p, t, name)?,
+                None => FopdtConfig::default(),
+            };
             AnyPlant::Fopdt(Fopdt::new(params.linear, params.angular).map_err(bad)?)
         }
         PlantName::Sopdt => {
-            let params: SopdtConfig =
-                config.map_or_else(|| Ok(SopdtConfig::default()), |p| read_toml(p, name))?;
+            let params: SopdtConfig = match file {
+                Some((p, (t, _))) => read_toml(p, t, name)?,
+                None => SopdtConfig::default(),
+            };
             AnyPlant::Sopdt(Sopdt::new(params.linear, params.angular).map_err(bad)?)
         }
+    };
+    let Some((path, (_, controller))) = file else {
+        return Ok(plant);
+    };
+    let setup = super::controller_toml::read(controller, plant.controller_setup(), path)?;
+    plant.with_controller(setup).map_err(|e| {
+        Failure::new(format!(
+            "--plant-config {}: [controller] {e}",
+            path.display()
+        ))
     })
 }
 

@@ -125,6 +125,7 @@ mod tests {
                 angular: 3.4e38,
             },
             config: DualPidConfig { linear, angular },
+            ae_live: None,
             warnings: vec!["linear velocity oscillates".into()],
             notes: Vec::new(),
         }

@@ -5,7 +5,7 @@ use super::atomic as output;
 use super::plot::{self, PlotError};
 use super::run_files;
 use crate::evaluation::ClosedLoop;
-use crate::genome::Channel;
+use crate::genome::{Channel, Fitness};
 use crate::run::{RunResult, RunSettings};
 use crate::verdict::Verdict;
 use plant_model::{EpisodeReport, Route};
@@ -35,6 +35,19 @@ pub struct Run<'a> {
     pub result: &'a RunResult,
     /// The verdict on it.
     pub verdict: &'a Verdict,
+    /// A live run's winner re-run on the robot (train, test): the report leads with it.
+    pub live: Option<(Fitness, Fitness)>,
+}
+
+/// The lines that lead a live run's summary: the winner re-run on the robot, from rest,
+/// `live route=<r> ae_linear=<v> ae_angular=<v>`.
+pub fn live_lines((train, test): &(Fitness, Fitness)) -> String {
+    format!(
+        "live route=train ae_linear={:?} ae_angular={:?}
+live route=test ae_linear={:?} ae_angular={:?}
+",
+        train.linear, train.angular, test.linear, test.angular
+    )
 }
 
 /// The "Verdict" section of `report.md` (SPEC §9).
@@ -74,6 +87,7 @@ pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) 
         plant_config,
         result,
         verdict,
+        live: _,
     } = *run;
     // The paper's EP runs an experiment preset; the other searches only borrow its number.
     let what = match settings.algorithm.split_whitespace().next() {
@@ -111,6 +125,14 @@ pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) 
             ""
         }
     );
+    if let Some(live) = &run.live {
+        let _ = write!(
+            md,
+            "## On the robot\n\nThe winner re-run on the robot itself, from rest (these are \
+             the numbers that count; the table below is the plant model's):\n\n```text\n{}```\n\n",
+            live_lines(live)
+        );
+    }
     md.push_str("## Result\n\nThe paper's Table 3 for this run (AE = mean |error| on the route, from rest; linear in m/s, angular in rad/s):\n\n");
     md.push_str(&run_files::summary_markdown(settings.experiment, result));
     md.push('\n');

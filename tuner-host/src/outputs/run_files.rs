@@ -69,6 +69,7 @@ pub fn gains_file(
         ae_train: result.ae_train,
         ae_test: result.ae_test,
         config: result.config,
+        ae_live: None,
         warnings: verdict.warnings.clone(),
         notes: verdict.notes.clone(),
     }

@@ -18,6 +18,7 @@ use super::msg::{self, Odometry, Time};
 use super::safety::{self, CommandLimits};
 use super::wait::{Wait, Waiter};
 use pid_nostd::Twist;
+use plant_model::ControllerSetup;
 use ros2_client::Subscription;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -67,6 +68,9 @@ pub struct Robot {
     waiter: Waiter,
     topics: Topics,
     settings: LoopSettings,
+    /// The `[controller]` section of the plant the gains were tuned on: the command form
+    /// and the limits the live loop shapes its commands with (with `settings.limits`).
+    setup: ControllerSetup,
     /// The last odometry taken: its stamp and when it came.
     last: Option<(Time, Instant)>,
     /// The robot's command subscription has matched our publisher (commands arrive).
@@ -131,6 +135,7 @@ impl Robot {
             waiter,
             topics,
             settings,
+            setup: ControllerSetup::MORSE,
             last: None,
             heard: false,
             fresh: 0,
@@ -138,6 +143,29 @@ impl Robot {
             moving: std::cell::Cell::new(false),
             participant,
         })
+    }
+
+    /// Runs the episodes with the controller setup `setup` (the `[controller]` section of
+    /// the plant the gains were tuned on): its command form, and its limits within the
+    /// command line's. Until this is called, the setup is `morse-like`'s (velocity form,
+    /// the command line's limits alone).
+    pub fn set_controller(&mut self, setup: ControllerSetup) {
+        self.setup = setup;
+    }
+
+    /// The command form and the limits in force, one line for stderr.
+    pub fn limits_line(&self) -> String {
+        let l = self.settings.limits.for_setup(&self.setup);
+        format!(
+            "live: command={} linear=[{}, {}] angular=[{}, {}] max_linear_accel={} max_angular_accel={}",
+            self.setup.command.name(),
+            l.linear.output_min,
+            l.linear.output_max,
+            l.angular.output_min,
+            l.angular.output_max,
+            l.linear.rate_limit,
+            l.angular.rate_limit
+        )
     }
 
     /// The topics.

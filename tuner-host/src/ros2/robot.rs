@@ -2,12 +2,13 @@
 //! velocity commands and publishes odometry at 50 Hz in real time, or, in lockstep,
 //! advances one period per command and publishes `/clock` (`rosgraph_msgs/msg/Clock`).
 //!
-//! A ROS robot takes velocity commands. For `morse-like` the command is MORSE's actuator
-//! command itself ([`plant_model::MorseLike::step_velocity_command`]): the accumulation the offline
-//! plant does inside is done by the sender, so a lockstep episode is the offline one. For
-//! `husky` and `fopdt` the command is the plant's input as it is (for `husky` that reads
-//! m/s as motor effort, a robot with no velocity loop of its own: 1.0 is full effort,
-//! about 1 m/s).
+//! The command received is the plant's own input ([`AnyPlant::step_input`]): the shaping
+//! of the plant's `[controller]` section (velocity form: the accumulation, within its
+//! limits) is done by the sender, as `tuner-host ros2` does it, so a lockstep episode is
+//! the offline one, bit for bit, in either command form. For `morse-like` that is MORSE's
+//! actuator command; for a `fopdt` in velocity form the velocity command; in effort form
+//! the effort (for `husky` m/s read as motor effort, a robot with no velocity loop of its
+//! own: 1.0 is full effort, about 1 m/s).
 
 use super::link::{self, CommandSubscription, CommandType, Participant, Topics};
 use super::msg::{Clock, Header, Odometry, Quaternion, Time, Twist, TwistWithCovariance};
@@ -76,10 +77,7 @@ impl Server {
         } else {
             Velocity::new(0.0, 0.0)
         };
-        self.velocity = match &mut self.plant {
-            AnyPlant::MorseLike(p) => p.step_velocity_command(command),
-            other => other.step(command),
-        };
+        self.velocity = self.plant.step_input(command);
         self.pose.advance(self.velocity);
     }
 

@@ -6,7 +6,7 @@
 //! whenever an episode ends, however it ends.
 
 use pid_nostd::Twist;
-use plant_model::SAMPLE_TIME_S;
+use plant_model::{ChannelLimits, ControllerSetup, SAMPLE_TIME_S};
 
 /// Speeds below which the robot is at rest, m/s and rad/s (SPEC §8).
 pub const REST_SPEED: f32 = 0.02;
@@ -48,78 +48,35 @@ impl CommandLimits {
     }
 }
 
-/// The velocity command of a ROS robot built from the controller's output: accumulated,
-/// as the paper's MORSE state machine did (`command += PID(e)`, the `morse-like` reading
-/// of SPEC §1), then limited. The accumulator itself holds the limited value, so it
-/// never winds up past what the robot was told.
-///
-/// While no limit binds, the command is `c_k = c_{k−1} + u_k` in `f32`, the operation the
-/// `morse-like` plant does: the live loop and the offline model stay bit-equal.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CommandShaper {
-    limits: CommandLimits,
-    command: Twist<f32>,
-    /// Commands changed by a limit in this episode.
-    limited: usize,
-}
-
-impl CommandShaper {
-    /// A shaper starting from a zero command.
-    pub fn new(limits: CommandLimits) -> Self {
-        Self {
-            limits,
-            command: Twist::new(0.0, 0.0),
-            limited: 0,
+impl CommandLimits {
+    /// The limits the live loop shapes its commands with for a plant whose
+    /// `[controller]` section is `setup`: the intersection of these (the command line's,
+    /// a safety bound) with the setup's, so that a loop tuned offline within the plant's
+    /// limits runs live exactly as offline, and no command exceeds either. In effort form
+    /// the command is the actuator's (effort, not m/s): the setup's range and rate alone
+    /// bound it.
+    pub fn for_setup(&self, setup: &ControllerSetup) -> plant_model::CommandLimits {
+        if setup.command == plant_model::CommandForm::Effort {
+            return setup.command_limits();
+        }
+        let channel = |c: ChannelLimits, max_abs: f32, accel: f32| ChannelLimits {
+            output_min: c.output_min.max(-max_abs),
+            output_max: c.output_max.min(max_abs),
+            rate_limit: c.rate_limit.min(accel),
+        };
+        plant_model::CommandLimits {
+            linear: channel(
+                setup.linear,
+                self.max_linear_m_s,
+                self.max_linear_accel_m_s2,
+            ),
+            angular: channel(
+                setup.angular,
+                self.max_angular_rad_s,
+                self.max_angular_accel_rad_s2,
+            ),
         }
     }
-
-    /// The command after the controller output `output`.
-    pub fn next(&mut self, output: Twist<f32>) -> Twist<f32> {
-        let l = &self.limits;
-        let linear = limit(
-            self.command.linear,
-            output.linear,
-            l.max_linear_m_s,
-            l.max_linear_accel_m_s2 * SAMPLE_TIME_S,
-        );
-        let angular = limit(
-            self.command.angular,
-            output.angular,
-            l.max_angular_rad_s,
-            l.max_angular_accel_rad_s2 * SAMPLE_TIME_S,
-        );
-        if linear.1 || angular.1 {
-            self.limited += 1;
-        }
-        self.command = Twist::new(linear.0, angular.0);
-        self.command
-    }
-
-    /// How many commands a limit changed.
-    pub fn limited(&self) -> usize {
-        self.limited
-    }
-}
-
-/// `previous + increment` within `±max_step` of `previous` and `±max_abs` of 0, and
-/// whether a limit changed it. A non-finite result is replaced by 0 (stop).
-fn limit(previous: f32, increment: f32, max_abs: f32, max_step: f32) -> (f32, bool) {
-    let wanted = previous + increment;
-    if !wanted.is_finite() {
-        return (0.0, true);
-    }
-    let mut v = wanted;
-    if v - previous > max_step {
-        v = previous + max_step;
-    } else if previous - v > max_step {
-        v = previous - max_step;
-    }
-    if v > max_abs {
-        v = max_abs;
-    } else if v < -max_abs {
-        v = -max_abs;
-    }
-    (v, v != wanted)
 }
 
 /// Watches the tracking error: an episode whose error on either channel stays above
@@ -169,7 +126,6 @@ pub fn at_rest(measurement: Twist<f32>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
 
     const LIMITS: CommandLimits = CommandLimits {
         max_linear_m_s: 1.0,
@@ -178,44 +134,16 @@ mod tests {
         max_angular_accel_rad_s2: 6.0,
     };
 
-    proptest! {
-        #[test]
-        fn the_command_never_leaves_its_limits(
-            outputs in proptest::collection::vec((-5.0f32..5.0, -5.0f32..5.0), 1..200)
-        ) {
-            let mut shaper = CommandShaper::new(LIMITS);
-            let mut previous = Twist::new(0.0f32, 0.0);
-            for (l, a) in outputs {
-                let c = shaper.next(Twist::new(l, a));
-                prop_assert!(c.linear.abs() <= 1.0 && c.angular.abs() <= 1.0);
-                prop_assert!((c.linear - previous.linear).abs() <= 3.0 * 0.02 + 1e-6);
-                prop_assert!((c.angular - previous.angular).abs() <= 6.0 * 0.02 + 1e-6);
-                previous = c;
-            }
-        }
-
-        #[test]
-        fn within_the_limits_the_command_is_the_plain_f32_sum(
-            outputs in proptest::collection::vec((-0.05f32..0.05, -0.1f32..0.1), 1..20)
-        ) {
-            let mut shaper = CommandShaper::new(LIMITS);
-            let mut sum = Twist::new(0.0f32, 0.0);
-            for (l, a) in outputs {
-                sum.linear += l;
-                sum.angular += a;
-                prop_assert_eq!(shaper.next(Twist::new(l, a)), sum);
-            }
-            prop_assert_eq!(shaper.limited(), 0);
-        }
-    }
-
     #[test]
-    fn a_non_finite_output_stops_the_channel() {
-        let mut shaper = CommandShaper::new(LIMITS);
-        shaper.next(Twist::new(0.05, 0.05));
-        let c = shaper.next(Twist::new(f32::NAN, 0.0));
-        assert_eq!(c.linear, 0.0);
-        assert_eq!(c.angular, 0.05);
+    fn the_live_limits_are_the_tighter_of_the_command_lines_and_the_plants() {
+        let setup = ControllerSetup::identified(plant_model::CommandForm::Velocity, 0.8, 2.0);
+        let l = LIMITS.for_setup(&setup);
+        assert_eq!((l.linear.output_min, l.linear.output_max), (-0.8, 0.8));
+        assert_eq!((l.angular.output_min, l.angular.output_max), (-1.0, 1.0));
+        assert_eq!((l.linear.rate_limit, l.angular.rate_limit), (3.0, 6.0));
+        // morse-like's unlimited accumulator: the command line's limits alone.
+        let l = LIMITS.for_setup(&ControllerSetup::MORSE);
+        assert_eq!((l.linear.output_max, l.linear.rate_limit), (1.0, 3.0));
     }
 
     #[test]

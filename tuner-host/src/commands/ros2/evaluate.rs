@@ -69,7 +69,12 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     }
     let scalar = args.scalar.unwrap_or(file.scalar);
     let stop = interrupt_flag();
+    let plant = file
+        .tuned_plant()
+        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
+    robot.set_controller(plant.controller_setup());
+    eprintln!("{}", robot.limits_line());
     let route = args.route.route();
     let mut samples = Vec::with_capacity(route.len());
     let mut episode = robot

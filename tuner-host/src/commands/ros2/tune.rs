@@ -54,6 +54,10 @@ pub struct TuneArgs {
     /// lines come from it.
     #[arg(long, value_enum, default_value_t = PlantName::MorseLike)]
     pub plant: PlantName,
+    /// The model's parameters and `[controller]` section (a PLANT.toml, e.g. from
+    /// `identify`): the command form and limits the robot is driven with.
+    #[arg(long, value_name = "FILE.toml")]
+    pub plant_config: Option<PathBuf>,
     /// Seed of every random choice of the run.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -220,6 +224,27 @@ impl Objective for LiveObjective {
     fn complete(&self) -> bool {
         self.complete
     }
+
+    /// The winner on the robot, from rest: what the summary, report and gains file lead
+    /// with (the model's figures follow).
+    fn rerun(
+        &mut self,
+        config: &pid_nostd::DualPidConfig<f32>,
+        route: &Route,
+    ) -> Option<Result<Fitness, String>> {
+        let ep = match self
+            .robot
+            .episode(self.scalar, config, route, false, &self.stop, &mut ())
+        {
+            Ok(ep) => ep,
+            Err(e) => return Some(Err(format!("invalid configuration: {e:?}"))),
+        };
+        Some(match (&ep.end, &ep.report) {
+            (End::Completed, Some(report)) => Ok(fitness_of(report)),
+            (End::Aborted, _) => Err("aborted by the live safety: do not flash these gains".into()),
+            (end, _) => Err(format!("the episode did not finish: {end:?}")),
+        })
+    }
 }
 
 /// Runs `ros2 tune`.
@@ -242,9 +267,11 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     if let Some(dir) = &args.log {
         output::probe_output_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }
-    let plant = plants::load(args.plant, None)?;
+    let plant = plants::load(args.plant, args.plant_config.as_deref())?;
     let stop = interrupt_flag();
-    let robot = Robot::connect(topics, settings).map_err(Failure::new)?;
+    let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
+    robot.set_controller(plant.controller_setup());
+    eprintln!("{}", robot.limits_line());
     let mut live = LiveObjective {
         robot,
         plant,
@@ -274,7 +301,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         population: args.population,
         mutation: args.mutation,
         plant: args.plant,
-        plant_config: None,
+        plant_config: args.plant_config.clone(),
         seed: args.seed,
         elitist: args.elitist,
         carry_over: false,
@@ -320,32 +347,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     }
     let (code, result) = outcome?;
     let episodes = live.rows.len();
-    if let (Some(result), false) = (result, args.quiet) {
+    if let (Some(_), false) = (result, args.quiet) {
         let mut text = String::new();
-        if code == 0 {
-            // The winner, live, from rest: the number to compare with the model's.
-            for route in [Route::train(), Route::test()] {
-                let name = if route == Route::train() {
-                    "train"
-                } else {
-                    "test"
-                };
-                let ep = live
-                    .robot
-                    .episode(args.scalar, &result.config, &route, false, &stop, &mut ())
-                    .map_err(|e| Failure::new(format!("the winner's configuration: {e:?}")))?;
-                if let Some(f) = end_failure(&ep.end, &live.robot) {
-                    return Err(f);
-                }
-                if let (End::Completed, Some(report)) = (&ep.end, &ep.report) {
-                    let fit = fitness_of(report);
-                    text.push_str(&format!(
-                        "live route={name} ae_linear={:?} ae_angular={:?} limited={}\n",
-                        fit.linear, fit.angular, ep.limited
-                    ));
-                }
-            }
-        }
         text.push_str(&format!(
             "episodes={episodes} wall_s={wall_s:.1} episodes_per_s={:.2}\n",
             episodes as f64 / wall_s.max(1e-9)

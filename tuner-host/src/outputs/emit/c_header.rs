@@ -127,9 +127,8 @@ pub fn render_c(file: &GainsFile) -> String {
             "/* The parameters of the plant the gains were tuned against (--plant-config), in the\n   order of plant_model::AnyPlant::word_names: a float as its bits. */"
         );
         let _ = writeln!(out, "{PLANT_PARAMS_OPEN}");
-        let names = plant_model::AnyPlant::word_names(&file.plant);
         for (i, &word) in file.plant_params.iter().enumerate() {
-            let name = names.get(i).copied().unwrap_or("(extra word)");
+            let name = plant_model::AnyPlant::word_name(&file.plant, i);
             let _ = writeln!(
                 out,
                 "    {word:#010x}u, /* {} */",
@@ -137,6 +136,11 @@ pub fn render_c(file: &GainsFile) -> String {
             );
         }
         let _ = writeln!(out, "}};");
+        let _ = writeln!(
+            out,
+            "#define GAINS_PLANT_PARAMS_LEN {}u",
+            file.plant_params.len()
+        );
     }
     let _ = writeln!(
         out,
@@ -258,6 +262,7 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
             linear: loop_block(text, "linear")?,
             angular: loop_block(text, "angular")?,
         },
+        ae_live: super::parse::live_lines(text)?,
         warnings: header_lines(text, "// warning: "),
         notes: header_lines(text, "// note: "),
     };

@@ -46,10 +46,29 @@ pub struct GainsFile {
     /// `SAMPLE_TIME_S` value for a sample time that rounds to the same bits, and the exact
     /// value of the constant for every other field.
     pub config: DualPidConfig<f32>,
+    /// A live-tuned file's winner re-run on the robot, train and test route (`ros2 tune`:
+    /// `// AE train live:` and `// AE test live:`); `None` for a file tuned on a model.
+    pub ae_live: Option<(Fitness, Fitness)>,
     /// The verdict's warnings on the gains (SPEC §9), one `// warning: ` header line each.
     pub warnings: Vec<String>,
     /// The verdict's notes (facts about the routes), one `// note: ` header line each.
     pub notes: Vec<String>,
+}
+
+impl GainsFile {
+    /// The plant the gains were tuned on: the preset `PLANT` with its `PLANT_PARAMS`
+    /// (its parameters and its `[controller]` section), or its defaults without them.
+    ///
+    /// # Errors
+    /// An unknown preset or parameters it refuses (named).
+    pub fn tuned_plant(&self) -> Result<plant_model::AnyPlant, ParseError> {
+        if self.plant_params.is_empty() {
+            return plant_model::AnyPlant::preset(&self.plant)
+                .ok_or_else(|| ParseError(format!("unknown PLANT {:?}", self.plant)));
+        }
+        plant_model::AnyPlant::from_words(&self.plant, &self.plant_params)
+            .map_err(|e| ParseError(format!("PLANT_PARAMS: {e}")))
+    }
 }
 
 /// Why a file is not a gains file this version of `tuner-host` wrote.

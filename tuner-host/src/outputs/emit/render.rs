@@ -126,6 +126,15 @@ pub(super) fn comment_header(file: &GainsFile) -> String {
         "// AE test: linear={:?} angular={:?}",
         file.ae_test.linear, file.ae_test.angular
     );
+    if let Some((train, test)) = &file.ae_live {
+        for (name, ae) in [("train", train), ("test", test)] {
+            let _ = writeln!(
+                out,
+                "// AE {name} live: linear={:?} angular={:?}",
+                ae.linear, ae.angular
+            );
+        }
+    }
     for warning in &file.warnings {
         let _ = writeln!(out, "// warning: {}", one_line(warning));
     }
@@ -141,7 +150,10 @@ pub(super) const PLANT_PARAMS_OPEN: &str = "pub const PLANT_PARAMS: &[u32] = &["
 
 /// Whether the word called `name` (`AnyPlant::word_names`) is an integer, not `f32` bits.
 pub(super) fn is_integer_word(name: &str) -> bool {
-    name == "substeps" || name.ends_with("extra_delay_samples") || name.starts_with("noise.seed")
+    name == "substeps"
+        || name.ends_with("extra_delay_samples")
+        || name.starts_with("noise.seed")
+        || name.contains(" (0 ")
 }
 
 /// What a word stands for, for the comment after it: `name = value`.
@@ -164,9 +176,8 @@ fn write_plant_params(out: &mut String, file: &GainsFile) {
          /// `plant_model::AnyPlant::from_words(PLANT, PLANT_PARAMS)`: an `f32` as its bits."
     );
     let _ = writeln!(out, "{PLANT_PARAMS_OPEN}");
-    let names = plant_model::AnyPlant::word_names(&file.plant);
     for (i, &word) in file.plant_params.iter().enumerate() {
-        let name = names.get(i).copied().unwrap_or("(extra word)");
+        let name = plant_model::AnyPlant::word_name(&file.plant, i);
         let _ = writeln!(out, "    {word:#010x}, // {}", word_comment(name, word));
     }
     let _ = writeln!(out, "];");

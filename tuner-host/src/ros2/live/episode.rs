@@ -8,11 +8,12 @@ use crate::evaluation::ScalarKind;
 use crate::ros2::bag::{BagError, EpisodeBag};
 use crate::ros2::link::{self, CommandType};
 use crate::ros2::msg::{self, Odometry, Time};
-use crate::ros2::safety::{AbortWatch, CommandShaper};
+use crate::ros2::safety::AbortWatch;
 use crate::ros2::timing::Timing;
 use crate::ros2::wait::Wait;
 use pid_nostd::fixed::types::I16F16;
 use pid_nostd::{ConfigError, DualPid, DualPidConfig, Scalar, Twist};
+use plant_model::{CommandForm, CommandShaper};
 use plant_model::{EpisodeReport, Observer, Plant, Route};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -93,7 +94,8 @@ impl Robot {
         };
         let y0 = measurement(&odom0);
         let mut plant = LivePlant {
-            shaper: CommandShaper::new(self.settings.limits),
+            shaper: CommandShaper::new(self.settings.limits.for_setup(&self.setup)),
+            form: self.setup.command,
             watch: AbortWatch::new(self.settings.abort_error),
             setpoints: route.setpoints().map(|(_, r)| r).collect(),
             k: 0,
@@ -183,6 +185,8 @@ impl Controller {
 struct LivePlant<'a> {
     robot: &'a mut Robot,
     shaper: CommandShaper,
+    /// Velocity: the output accumulated into the command; effort: the output itself.
+    form: CommandForm,
     watch: AbortWatch,
     setpoints: Vec<Twist<f32>>,
     /// Index of the last measurement taken (`y_k`).
@@ -248,7 +252,10 @@ impl Plant for LivePlant<'_> {
         if self.end.is_some() {
             return STOPPED;
         }
-        let command = self.shaper.next(output);
+        let command = match self.form {
+            CommandForm::Velocity => self.shaper.next(output),
+            CommandForm::Effort => self.shaper.hold(output),
+        };
         let stamp = match self.robot.send(command) {
             Ok(s) => s,
             Err(e) => {
