@@ -47,6 +47,10 @@
 //!
 //! Features: `fixed` (fixed-point scalars, re-exports the `fixed` crate), `serde` and
 //! `defmt` (derives only). None is on by default.
+//!
+// The firmware loop, kept equal to examples/firmware/src/bin/control_loop.rs by a test
+// (tuner-host/tests/suite/docs.rs), which CI builds for the target.
+#![doc = include_str!("../doc/firmware.md")]
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
