@@ -3,7 +3,7 @@
 //! anything else, 130 on Ctrl-C).
 
 use crate::commands::{compare, evaluate, identify, plant, tune};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Tune the gains of the dual (linear + angular velocity) PID by Evolutionary Programming
@@ -47,7 +47,16 @@ pub enum Command {
 
 /// Entry point: parses `std::env::args`, runs, and returns the exit code.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    #[cfg(not(feature = "ros2"))]
+    if std::env::args_os()
+        .nth(1)
+        .is_some_and(|word| word == "ros2")
+    {
+        // clap would say only "unrecognized subcommand": name what is missing instead.
+        eprintln!("{NO_ROS2}");
+        return ExitCode::from(2);
+    }
+    let cli = match parse(std::env::args_os()) {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
@@ -76,6 +85,34 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// What `tuner-host ros2 ...` says in a build without the `ros2` feature.
+#[cfg(not(feature = "ros2"))]
+const NO_ROS2: &str = "tuner-host: `ros2` needs the cargo feature `ros2`, which this build \
+     lacks; rebuild with: cargo build --release -p tuner-host --features ros2 \
+     (or run: cargo run --release -p tuner-host --features ros2 -- ros2 ...)";
+
+/// Parses a command line. A value that starts with `-` and reads as a number is a value,
+/// in every subcommand: `--budget -5` is then refused by name (`invalid value '-5'`), not
+/// taken for an unknown option.
+///
+/// # Errors
+/// clap's, for `--help`, `--version` and usage errors.
+pub fn parse<I, T>(args: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let mut matches = negative_numbers(Cli::command()).try_get_matches_from(args)?;
+    Cli::from_arg_matches_mut(&mut matches)
+}
+
+/// `command` and all its subcommands with `allow_negative_numbers` (a per-command setting).
+fn negative_numbers(command: clap::Command) -> clap::Command {
+    command
+        .allow_negative_numbers(true)
+        .mut_subcommands(negative_numbers)
+}
+
 /// The command line as provenance: the program's name rather than its path, and without
 /// the options that cannot change a result (`--threads`, `--quiet`), so that the same run
 /// gives the same bytes wherever and however it is started.
@@ -100,6 +137,13 @@ fn provenance_command(args: impl Iterator<Item = String>) -> String {
 mod tests {
     use super::Cli;
     use clap::CommandFactory;
+
+    #[test]
+    fn a_negative_number_is_a_value_refused_by_name() {
+        let err = super::parse(["tuner-host", "--budget", "-5"]).unwrap_err();
+        assert_eq!(err.kind(), clap::error::ErrorKind::ValueValidation);
+        assert!(err.to_string().contains("'-5'"), "{err}");
+    }
 
     #[test]
     fn provenance_omits_what_cannot_change_the_result() {

@@ -8,10 +8,12 @@ use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
 use crate::identify::log::{Log, Topics};
 use crate::identify::{self, ModelKind};
-use crate::outputs::atomic::{probe_writable_file, write_text, Durability};
+use crate::outputs::atomic::{
+    create_dir, probe_output_dir, probe_writable_file, write_text, Durability,
+};
 use crate::outputs::plot;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Options of `identify`.
 #[derive(Debug, Args)]
@@ -53,7 +55,7 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
             args.validation
         )));
     }
-    probe_writable_file(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
+    probe_out(&args.out)?;
     let figure = args
         .out
         .parent()
@@ -83,6 +85,9 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         log = identify::one_line(args.log.display().to_string()),
         out = identify::one_line(args.out.display().to_string()),
     );
+    if let Some(dir) = new_folder(&args.out) {
+        create_dir(dir).map_err(Failure::new)?;
+    }
     write_text(
         &args.out,
         Durability::Synced,
@@ -99,4 +104,21 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         args.out.display()
     ))?;
     Ok(0)
+}
+
+/// The folder of `out` when it does not exist yet: made once the fit has succeeded, as
+/// `--out` makes its folder elsewhere.
+fn new_folder(out: &Path) -> Option<&Path> {
+    out.parent()
+        .filter(|dir| !dir.as_os_str().is_empty() && !dir.exists())
+}
+
+/// Checks, before the fit, that `out` can be written: in its folder, or where its missing
+/// folder will be made.
+fn probe_out(out: &Path) -> Result<(), Failure> {
+    match new_folder(out) {
+        Some(dir) => probe_output_dir(dir),
+        None => probe_writable_file(out),
+    }
+    .map_err(|e| Failure::usage(format!("--out {e}")))
 }

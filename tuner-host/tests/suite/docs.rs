@@ -8,7 +8,9 @@ fn repo() -> PathBuf {
 }
 
 fn read(path: &str) -> String {
-    std::fs::read_to_string(repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
+    std::fs::read_to_string(repo().join(path))
+        .map_err(|e| format!("{path}: {e}"))
+        .unwrap()
 }
 
 /// The `rust,ignore` blocks of a markdown file, each without its fences.
@@ -45,4 +47,58 @@ fn the_firmware_loop_in_pid_nostd_docs_is_the_one_ci_builds() {
     }
     // The crate docs are the file above (rustdoc renders what lib.rs includes).
     assert!(read("pid-nostd/src/lib.rs").contains("include_str!(\"../doc/firmware.md\")"));
+}
+
+/// docs/reference/cli.md as the command line renders it: every subcommand's `--help`.
+fn cli_reference() -> String {
+    use clap::CommandFactory;
+    let mut command = tuner_host::cli::Cli::command();
+    command.build();
+    let mut page = String::from(
+        "# Command line\n\n\
+         Every subcommand and option of `tuner-host`, as its `--help` prints them (in a build\n\
+         with the `ros2` feature). Generated: a test fails when this page and `--help` differ,\n\
+         and `EVOPID_BLESS=1 cargo test -p tuner-host --all-features --test suite -- docs::`\n\
+         rewrites it.\n",
+    );
+    let mut stack = vec![command];
+    while let Some(mut command) = stack.pop() {
+        let name = command
+            .get_bin_name()
+            .unwrap_or(command.get_name())
+            .to_string();
+        let help = command.render_long_help().to_string();
+        page.push_str(&format!(
+            "\n## {name}\n\n```text\n{}\n```\n",
+            help.trim_end()
+        ));
+        let mut subcommands: Vec<clap::Command> = command
+            .get_subcommands()
+            .filter(|sub| sub.get_name() != "help")
+            .cloned()
+            .collect();
+        // Depth first, in the order `--help` lists them.
+        subcommands.reverse();
+        stack.extend(subcommands);
+    }
+    page
+}
+
+#[test]
+#[cfg_attr(
+    not(feature = "ros2"),
+    ignore = "the reference documents the build with the ros2 feature"
+)]
+fn the_command_line_reference_is_what_help_prints() {
+    let path = repo().join("docs/reference/cli.md");
+    let page = cli_reference();
+    if std::env::var_os("EVOPID_BLESS").is_some() {
+        std::fs::write(&path, &page).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == page,
+        "docs/reference/cli.md differs from --help: rewrite it with \
+         EVOPID_BLESS=1 cargo test -p tuner-host --all-features --test suite -- docs::"
+    );
 }
