@@ -82,7 +82,7 @@ impl ChannelLimits {
                 reason: "the range must hold a finite command",
             });
         }
-        if !(self.rate_limit > 0.0) {
+        if self.rate_limit.is_nan() || self.rate_limit <= 0.0 {
             return Err(PlantError::Invalid {
                 name: "rate_limit",
                 reason: "must be > 0 (inf for none)",

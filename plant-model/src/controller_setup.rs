@@ -243,7 +243,7 @@ impl ControllerSetup {
         if self.tracking_time_s > 0.0 {
             return self.tracking_time_s;
         }
-        if !(gains.ki > 0.0) {
+        if gains.ki.is_nan() || gains.ki <= 0.0 {
             return 1.0;
         }
         let ti = gains.kp / gains.ki;

@@ -147,6 +147,7 @@ pub fn render(setup: &ControllerSetup) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
@@ -170,8 +171,9 @@ mod tests {
         let (_, c) = split("# a comment\n[controller]\nlimits = 3\n");
         let e = read(&c, ControllerSetup::TEXTBOOK, Path::new("x.toml")).unwrap_err();
         assert!(
-            e.to_string().contains("limits") && e.to_string().contains("line 3"),
-            "{e}"
+            e.message.contains("limits") && e.message.contains("line 3"),
+            "{}",
+            e.message
         );
     }
 }

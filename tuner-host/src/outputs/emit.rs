@@ -139,6 +139,28 @@ mod tests {
     }
 
     #[test]
+    fn a_live_runs_robot_lines_round_trip_in_both_forms_and_come_in_pairs() {
+        let mut file = sample();
+        file.ae_live = Some((
+            Fitness {
+                linear: 0.025,
+                angular: 0.0375,
+            },
+            Fitness {
+                linear: 0.03125,
+                angular: 0.125,
+            },
+        ));
+        let text = render(&file);
+        assert!(text.contains("// AE train live: linear=0.025 angular=0.0375\n"));
+        assert!(text.contains("// AE test live: linear=0.03125 angular=0.125\n"));
+        assert_eq!(parse(&text), Ok(file.clone()));
+        assert_eq!(parse_c(&render_c(&file)), Ok(file));
+        let one = text.replace("// AE test live: linear=0.03125 angular=0.125\n", "");
+        assert!(parse(&one).is_err());
+    }
+
+    #[test]
     fn the_c_header_round_trips_every_option_and_refuses_the_rust_form() {
         let file = sample();
         let text = render_c(&file);

@@ -176,25 +176,6 @@ pub(super) fn header_lines(text: &str, prefix: &str) -> Vec<String> {
 /// test (the warning and note lines are [`header_lines`]). The byte comparison with the
 /// rendered file checks the rest.
 pub(super) fn comment_header(text: &str) -> Result<(Provenance, Fitness, Fitness), ParseError> {
-    comment_header_live(text).map(|(p, train, test, _)| (p, train, test))
-}
-
-/// The live AE lines of a live-tuned file (`// AE train live:`, `// AE test live:`).
-pub(super) fn live_lines(text: &str) -> Result<Option<(Fitness, Fitness)>, ParseError> {
-    let line = |prefix: &str| text.lines().find_map(|l| l.strip_prefix(prefix));
-    match (line("// AE train live: "), line("// AE test live: ")) {
-        (None, None) => Ok(None),
-        (Some(train), Some(test)) => Ok(Some((
-            fitness_line(train, "AE train live")?,
-            fitness_line(test, "AE test live")?,
-        ))),
-        _ => Err(bad("one live AE line without the other")),
-    }
-}
-
-fn comment_header_live(
-    text: &str,
-) -> Result<(Provenance, Fitness, Fitness, Option<(Fitness, Fitness)>), ParseError> {
     if !text.starts_with(HEADER) {
         return Err(bad(format!(
             "not a gains file emitted by tuner-host (it must start with `{HEADER}`)"
@@ -210,7 +191,20 @@ fn comment_header_live(
     };
     let ae_train = fitness_line(after(text, "// AE train: ")?, "AE train")?;
     let ae_test = fitness_line(after(text, "// AE test: ")?, "AE test")?;
-    Ok((provenance, ae_train, ae_test, live_lines(text)?))
+    Ok((provenance, ae_train, ae_test))
+}
+
+/// The live AE lines of a live-tuned file (`// AE train live:`, `// AE test live:`).
+pub(super) fn live_lines(text: &str) -> Result<Option<(Fitness, Fitness)>, ParseError> {
+    let line = |prefix: &str| text.lines().find_map(|l| l.strip_prefix(prefix));
+    match (line("// AE train live: "), line("// AE test live: ")) {
+        (None, None) => Ok(None),
+        (Some(train), Some(test)) => Ok(Some((
+            fitness_line(train, "AE train live")?,
+            fitness_line(test, "AE test live")?,
+        ))),
+        _ => Err(bad("one live AE line without the other")),
+    }
 }
 
 /// `Ok(file)` when `again`, the file rendered from what was read, is `text` byte for byte.
