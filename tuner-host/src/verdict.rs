@@ -24,8 +24,6 @@ use crate::search::optimizer::Optimizer;
 use pid_nostd::{DualPidConfig, Twist};
 use plant_model::{AnyPlant, Husky, Route, Sample};
 
-/// Samples in "the last second of a step" (50 Hz).
-const LAST_SECOND_SAMPLES: usize = 50;
 /// Samples the steady-state error averages over (0.5 s, as `StepMetrics` does).
 const STEADY_STATE_SAMPLES: usize = 25;
 /// The winner's AE may be this many times the SIMC baseline's before it is a warning.
@@ -146,11 +144,10 @@ pub fn judge(
                 if let Some(index) = steps.get_mut(ci) {
                     *index += 1;
                 }
-                let measured: Vec<f32> = tail(LAST_SECOND_SAMPLES)
-                    .iter()
-                    .map(|s| of(s.measurement, channel))
-                    .collect();
-                if let Some(o) = signal::oscillation(&measured, band) {
+                // The same window and test as the live abort's (`ros2::abort`).
+                let last_second =
+                    signal::LastSecond::of(window.iter().map(|s| of(s.measurement, channel)));
+                if let Some(o) = last_second.oscillation(band) {
                     if let Some(list) = oscillations.get_mut(ci) {
                         list.push(Finding {
                             route: name,

@@ -275,7 +275,8 @@ fn a_killed_robot_stops_the_tuner_within_a_second_of_the_timeout_with_a_zero_com
         exited_after <= Duration::from_millis(1500),
         "{exited_after:?}"
     );
-    let lines: Vec<&str> = err.lines().collect();
+    // The limits line that starts every live run, then the one line of the failure.
+    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("limits: ")).collect();
     assert_eq!(lines.len(), 1, "{err}");
     assert!(lines[0].contains("/odom"), "{err}");
     // The episode did not finish: no bag.
@@ -391,6 +392,132 @@ fn an_aborted_episode_is_scored_unfit_and_the_tuning_goes_on() {
             .count(),
         4
     );
+}
+
+/// Issue 25: `--max-distance` stops an episode from the odometry pose `ros2 robot`
+/// integrates. The test route drives 0.1 m/s for 3 s, then 0.7 m/s: the robot passes 1 m
+/// from its start about 1 s into the second step, 0.014 m per period.
+#[test]
+fn max_distance_stops_the_episode_with_a_zero_command_and_says_so() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    tuned_gains(dir.path());
+    let domain = 191;
+    let watcher = CommandWatcher::new(domain);
+    let _robot = robot(domain, &["--plant", "morse-like", "--lockstep"]);
+    let o = run(
+        &[
+            "ros2",
+            "evaluate",
+            "--gains",
+            "gains.rs",
+            "--route",
+            "test",
+            "--lockstep",
+            "--max-distance",
+            "1",
+            "--domain-id",
+            "191",
+            "--log",
+            "stopped.mcap",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(lines[0].contains("max distance 1 m"), "{err}");
+    let distance: f64 = lines[1]
+        .strip_prefix("aborted: the robot went ")
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!((1.0..1.03).contains(&distance), "{err}");
+    assert!(
+        lines[1].ends_with("(over --max-distance 1); stopped the robot"),
+        "{err}"
+    );
+    assert_eq!(watcher.last_command(), Some((0.0, 0.0)), "{err}");
+    // The stopped episode is a finished one: its bag holds fewer than the route's 300
+    // commands (about 4 s of 6).
+    let topics = bag_topics(&dir.path().join("stopped.mcap"));
+    let commands = topics.iter().find(|t| t.0 == "/cmd_vel").map_or(0, |t| t.2);
+    assert!((150..250).contains(&commands), "{topics:?}");
+    // Without the limit the same episode runs to the end (the pose was what stopped it).
+    let o = run(
+        &[
+            "ros2",
+            "evaluate",
+            "--gains",
+            "gains.rs",
+            "--route",
+            "test",
+            "--lockstep",
+            "--domain-id",
+            "191",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Issue 25: `--robot clearpath-a200` holds the command to the A200's 3 m/s² and 6 rad/s²
+/// (the morse-like gains ask 5.5 m/s² at the steps, so some commands are held); the command
+/// line still wins; every live run says which limits are in force.
+#[test]
+fn the_a200_profile_brings_its_acceleration_limits_and_the_command_line_wins() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    tuned_gains(dir.path());
+    let _robot = robot(
+        192,
+        &[
+            "--plant",
+            "morse-like",
+            "--lockstep",
+            "--robot",
+            "clearpath-a200",
+        ],
+    );
+    let evaluate = |extra: &[&str]| {
+        let mut args = vec![
+            "ros2",
+            "evaluate",
+            "--gains",
+            "gains.rs",
+            "--lockstep",
+            "--domain-id",
+            "192",
+            "--robot",
+            "clearpath-a200",
+        ];
+        args.extend_from_slice(extra);
+        run(&args, dir.path())
+    };
+    let o = evaluate(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let first = err.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with(
+            "limits: linear 1 m/s, 3 m/s² (--robot clearpath-a200); angular 1 rad/s, 6 rad/s² (--robot clearpath-a200);"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("commands were held to the velocity or acceleration limits"),
+        "{err}"
+    );
+    let held = ae(&first_line(&o));
+    let o = evaluate(&["--max-linear-accel", "10", "--max-angular-accel", "20"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.starts_with("limits: linear 1 m/s, 10 m/s² (command line); angular 1 rad/s, 20 rad/s² (command line);"), "{err}");
+    // At the default limits nothing is held: the offline evaluate, bit for bit.
+    assert!(!err.contains("held"), "{err}");
+    assert_eq!(first_line(&o), offline_line(dir.path(), "train"));
+    assert_ne!(ae(&first_line(&o)), held);
 }
 
 #[test]
@@ -509,6 +636,7 @@ fn a_panic_while_driving_leaves_a_zero_command_on_the_robot() {
                 max_angular_accel_rad_s2: f32::INFINITY,
             },
             abort_error: 0.5,
+            abort: tuner_host::ros2::abort::AbortRules::default(),
         };
         let robot = Robot::connect(topics, settings).expect("DDS");
         let start = Instant::now();

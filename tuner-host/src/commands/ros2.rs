@@ -4,6 +4,7 @@
 //! Ctrl-C. Every way out of a live command leaves a zero command as the last one sent.
 
 pub mod evaluate;
+mod limits;
 mod options;
 pub mod robot;
 pub mod tune;
@@ -60,7 +61,7 @@ fn interrupt_flag() -> Arc<AtomicBool> {
 fn end_failure(end: &End, robot: &Robot) -> Option<Failure> {
     let topics = robot.topics();
     match end {
-        End::Completed | End::Aborted => None,
+        End::Completed | End::Aborted(_) => None,
         End::Timeout => Some(Failure::new(format!(
             "no odometry on {} for {} s: stopped the robot (zero command on {})",
             topics.odom,

@@ -13,6 +13,7 @@ mod episode;
 
 pub use episode::{End, Episode};
 
+use super::abort::AbortRules;
 use super::link::{self, CommandPublisher, Participant, Topics};
 use super::msg::{self, Odometry, Time};
 use super::safety::{self, CommandLimits};
@@ -56,6 +57,8 @@ pub struct LoopSettings {
     pub limits: CommandLimits,
     /// `--abort-error`: abort an episode whose error stays above this for 1 s.
     pub abort_error: f32,
+    /// The other abort rules (RMS, oscillation, distance).
+    pub abort: AbortRules,
 }
 
 /// The robot as the tuner sees it: commands out, odometry in.

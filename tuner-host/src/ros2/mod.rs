@@ -11,6 +11,7 @@
 //! - [`link`]: the participant, the topics and their QoS, the command writer;
 //! - [`wait`]: waiting for a sample with a deadline and a stop flag;
 //! - [`safety`]: the command's limits, the abort rule, rest;
+//! - [`abort`], [`distance`]: every rule that aborts an episode, and why it did;
 //! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`;
 //! - [`timing`]: latency and period jitter per episode;
 //! - [`bag`]: episodes recorded as ROS 2 bags (MCAP) that `identify` reads;
@@ -18,7 +19,9 @@
 //!
 //! The command line (options, exit codes) is `crate::commands::ros2`.
 
+pub mod abort;
 pub mod bag;
+pub mod distance;
 pub mod link;
 pub mod live;
 pub mod msg;

@@ -212,6 +212,11 @@ impl Odometry {
     pub fn planar_velocity(&self) -> (f64, f64) {
         (self.twist.twist.linear.x, self.twist.twist.angular.z)
     }
+
+    /// The planar position: `(pose.pose.position.x m, pose.pose.position.y m)`.
+    pub fn planar_position(&self) -> (f64, f64) {
+        (self.pose.pose.position.x, self.pose.pose.position.y)
+    }
 }
 
 /// `rosgraph_msgs/msg/Clock`: simulation time on `/clock`.

@@ -1,4 +1,67 @@
-//! The signal-level checks of the verdict, on the samples of one step's window.
+//! The signal-level checks of the verdict, on the samples of one step's window, and the
+//! window itself: [`LastSecond`] is the one test of a sustained oscillation (and of the RMS
+//! error) that both the verdict (a step's last second) and the live abort of `ros2`
+//! (every sample's last second) apply.
+
+/// Samples in one second at 50 Hz: the window both the verdict and the live abort judge.
+pub const LAST_SECOND_SAMPLES: usize = 50;
+
+/// The last second of one signal (at most [`LAST_SECOND_SAMPLES`] values), sliding one
+/// sample at a time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LastSecond {
+    values: Vec<f32>,
+}
+
+impl LastSecond {
+    /// An empty window.
+    pub fn new() -> Self {
+        Self {
+            values: Vec::with_capacity(LAST_SECOND_SAMPLES),
+        }
+    }
+
+    /// The last second of `values`.
+    pub fn of(values: impl IntoIterator<Item = f32>) -> Self {
+        let mut window = Self::new();
+        for v in values {
+            window.push(v);
+        }
+        window
+    }
+
+    /// Takes the next sample; the oldest leaves once the window holds one second.
+    pub fn push(&mut self, value: f32) {
+        if self.values.len() == LAST_SECOND_SAMPLES {
+            self.values.remove(0);
+        }
+        self.values.push(value);
+    }
+
+    /// The window holds a whole second.
+    pub fn is_full(&self) -> bool {
+        self.values.len() == LAST_SECOND_SAMPLES
+    }
+
+    /// Its samples, oldest first.
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
+    /// A sustained oscillation in the window (see [`oscillation`]).
+    pub fn oscillation(&self, band: f32) -> Option<Oscillation> {
+        oscillation(&self.values, band)
+    }
+
+    /// The root mean square of the window's values (NaN if one is NaN, 0 if empty).
+    pub fn rms(&self) -> f32 {
+        if self.values.is_empty() {
+            return 0.0;
+        }
+        let sum: f32 = self.values.iter().map(|v| v * v).sum();
+        (sum / self.values.len() as f32).sqrt()
+    }
+}
 
 /// A sustained oscillation found in a window of measurements.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -198,6 +261,19 @@ mod tests {
     fn a_slow_drift_is_not_an_oscillation() {
         let drift = window(|t| 0.1 + 0.2 * t);
         assert_eq!(oscillation(&drift, 0.01), None);
+    }
+
+    #[test]
+    fn the_window_keeps_the_last_second_and_its_rms() {
+        let window = LastSecond::of((0..120).map(|k| k as f32));
+        assert!(window.is_full());
+        assert_eq!(window.values().first(), Some(&70.0));
+        assert_eq!(window.values().last(), Some(&119.0));
+        // ±0.9 square wave: RMS 0.9.
+        let square = LastSecond::of((0..50).map(|k| if k % 10 < 5 { 0.9 } else { -0.9 }));
+        assert!((square.rms() - 0.9).abs() < 1e-6);
+        assert!(LastSecond::of([0.1, f32::NAN]).rms().is_nan());
+        assert!(!LastSecond::of([0.1; 49]).is_full());
     }
 
     #[test]

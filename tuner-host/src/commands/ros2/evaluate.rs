@@ -1,6 +1,7 @@
 //! `tuner-host ros2 evaluate`: an emitted gains file on the live robot, printed as
 //! `tuner-host evaluate` prints it, then the loop's timing.
 
+use super::limits::limits_line;
 use super::{end_failure, interrupt_flag, write_log, GraphArgs, LoopArgs};
 use crate::commands::evaluate::{report_text, RouteName};
 use crate::evaluation::ScalarKind;
@@ -57,7 +58,8 @@ pub fn timing_line(t: &TimingSummary, lockstep: bool) -> String {
 /// or interrupted, or an output cannot be written.
 pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let topics = args.graph.topics()?;
-    let settings = args.drive.settings()?;
+    // The plant's [controller] limits join here once gains files carry the section.
+    let (settings, sources) = args.drive.settings(args.graph.robot, None)?;
     let text = std::fs::read_to_string(&args.gains)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     let file = emit::parse(&text)
@@ -68,6 +70,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         }
     }
     let scalar = args.scalar.unwrap_or(file.scalar);
+    eprintln!("{}", limits_line(&settings, sources));
     let stop = interrupt_flag();
     let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
     let route = args.route.route();
@@ -96,11 +99,8 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         run_files::write_step_csv(path, output::Durability::Synced, &samples)
             .map_err(Failure::new)?;
     }
-    if episode.end == End::Aborted {
-        return Err(Failure::new(format!(
-            "aborted: the error stayed above --abort-error {} for 1 s; stopped the robot",
-            args.drive.abort_error
-        )));
+    if let End::Aborted(why) = &episode.end {
+        return Err(Failure::new(format!("aborted: {why}; stopped the robot")));
     }
     let Some(report) = &episode.report else {
         return Err(Failure::new("the episode did not run"));

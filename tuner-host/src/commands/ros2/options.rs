@@ -1,7 +1,9 @@
 //! The options every `ros2` command shares: where the robot is on the ROS graph
 //! ([`GraphArgs`]) and how the live loop drives it ([`LoopArgs`]).
 
+use super::limits::{acceleration_limits, AccelLimits, Source};
 use crate::failure::Failure;
+use crate::ros2::abort::{AbortRules, DEFAULT_ABORT_OSCILLATION, DEFAULT_ABORT_RMS};
 use crate::ros2::link::{resolve, CommandType, Topics};
 use crate::ros2::live::LoopSettings;
 use crate::ros2::safety::CommandLimits;
@@ -111,50 +113,71 @@ pub struct LoopArgs {
     /// Largest |angular velocity command|, rad/s.
     #[arg(long, value_name = "RAD_S", default_value_t = 1.0)]
     pub max_angular: f32,
-    /// Largest change of the linear command, m/s² (`inf`: none).
-    #[arg(long, value_name = "M_S2", default_value_t = DEFAULT_MAX_LINEAR_ACCEL_M_S2)]
-    pub max_linear_accel: f32,
-    /// Largest change of the angular command, rad/s² (`inf`: none).
-    #[arg(long, value_name = "RAD_S2", default_value_t = DEFAULT_MAX_ANGULAR_ACCEL_RAD_S2)]
-    pub max_angular_accel: f32,
+    /// Largest change of the linear command, m/s² (`inf`: none; default 10, or the
+    /// `--robot`'s: 3 for clearpath-a200).
+    #[arg(long, value_name = "M_S2")]
+    pub max_linear_accel: Option<f32>,
+    /// Largest change of the angular command, rad/s² (`inf`: none; default 20, or the
+    /// `--robot`'s: 6 for clearpath-a200).
+    #[arg(long, value_name = "RAD_S2")]
+    pub max_angular_accel: Option<f32>,
     /// Abort an episode whose error on either channel stays above this for 1 s.
     #[arg(long, value_name = "E", default_value_t = 0.5)]
     pub abort_error: f32,
+    /// Abort an episode whose RMS error on either channel over the last second exceeds
+    /// this (`inf`: never).
+    #[arg(long, value_name = "E", default_value_t = DEFAULT_ABORT_RMS)]
+    pub abort_rms: f32,
+    /// Abort an episode whose error on either channel oscillates by more than this, peak
+    /// to peak, over the last second (`inf`: never).
+    #[arg(long, value_name = "P2P", default_value_t = DEFAULT_ABORT_OSCILLATION)]
+    pub abort_oscillation: f32,
+    /// Stop an episode (zero command; scored unfit) once the odometry pose is more than
+    /// this many metres from where the episode started (default: no limit).
+    #[arg(long, value_name = "M")]
+    pub max_distance: Option<f64>,
 }
 
-/// Default `--max-linear-accel`, m/s²: above what gains tuned offline on `morse-like` ask
-/// on the paper's routes (5.5 m/s²; 11.9 rad/s² angular, from the D-on-error kick at the
-/// steps), so a good controller runs exactly as it would offline, while a wild candidate
-/// is held to it. The robot's own controller limits further (the A200's: 3 m/s², 6 rad/s²).
-pub const DEFAULT_MAX_LINEAR_ACCEL_M_S2: f32 = 10.0;
-
-/// Default `--max-angular-accel`, rad/s² (see the linear one).
-pub const DEFAULT_MAX_ANGULAR_ACCEL_RAD_S2: f32 = 20.0;
-
 impl LoopArgs {
-    /// The loop's settings.
+    /// The loop's settings on `robot` (`--robot`) for a plant whose `[controller]`
+    /// section gives the acceleration limits `plant` (see [`acceleration_limits`]), and
+    /// where each acceleration limit came from.
     ///
     /// # Errors
     /// A usage failure naming a bad limit.
-    pub fn settings(&self) -> Result<LoopSettings, Failure> {
+    pub fn settings(
+        &self,
+        robot: Option<RobotProfile>,
+        plant: Option<AccelLimits>,
+    ) -> Result<(LoopSettings, [Source; 2]), Failure> {
+        let given = (self.max_linear_accel, self.max_angular_accel);
+        let (accel, sources) = acceleration_limits(given, robot, plant);
         let limits = CommandLimits {
             max_linear_m_s: self.max_linear,
             max_angular_rad_s: self.max_angular,
-            max_linear_accel_m_s2: self.max_linear_accel,
-            max_angular_accel_rad_s2: self.max_angular_accel,
+            max_linear_accel_m_s2: accel.linear_m_s2,
+            max_angular_accel_rad_s2: accel.angular_rad_s2,
         };
         limits.validate().map_err(Failure::usage)?;
+        let abort = AbortRules {
+            rms: self.abort_rms,
+            oscillation: self.abort_oscillation,
+            max_distance_m: self.max_distance,
+        };
+        abort.validate().map_err(Failure::usage)?;
         if !(self.abort_error > 0.0 && self.abort_error.is_finite()) {
             return Err(Failure::usage(format!(
                 "--abort-error {}: must be a positive number",
                 self.abort_error
             )));
         }
-        Ok(LoopSettings {
+        let settings = LoopSettings {
             lockstep: self.lockstep,
             limits,
             abort_error: self.abort_error,
-        })
+            abort,
+        };
+        Ok((settings, sources))
     }
 }
 

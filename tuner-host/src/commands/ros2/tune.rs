@@ -9,6 +9,7 @@
 //! gains, live AE, how it ended, timing) and `--log DIR` one bag per finished episode.
 
 use super::evaluate::timing_line;
+use super::limits::limits_line;
 use super::{end_failure, interrupt_flag, GraphArgs, LoopArgs};
 use crate::commands::tune::{self as offline, External, DEFAULT_SEED};
 use crate::evaluation::fitness::{config_for, fitness_of, UNFIT};
@@ -19,6 +20,7 @@ use crate::failure::{print_stdout, Failure};
 use crate::genome::{Channel, Fitness, Genome};
 use crate::outputs::atomic as output;
 use crate::outputs::emit;
+use crate::ros2::abort::Abort;
 use crate::ros2::live::{End, Robot};
 use crate::ros2::timing::Timing;
 use crate::search::ep::Mutation;
@@ -174,6 +176,11 @@ impl LiveObjective {
                 self.stop.store(true, Ordering::SeqCst);
             }
         }
+        if let End::Aborted(why @ Abort::Distance { .. }) = &episode.end {
+            // A stop the person at the robot should hear about at once (see
+            // docs/live-safety.md): the robot is now away from its start.
+            eprintln!("stopped: episode {number}: {why}; zero command sent, scored unfit");
+        }
         let fitness = match (&episode.end, &episode.report) {
             (End::Completed, Some(report)) => fitness_of(report),
             _ => UNFIT_PAIR,
@@ -189,7 +196,7 @@ impl LiveObjective {
         row.push(format!("{:?}", fitness.angular));
         row.push(
             match episode.end {
-                End::Aborted => "aborted",
+                End::Aborted(_) => "aborted",
                 _ => "completed",
             }
             .into(),
@@ -229,7 +236,8 @@ impl Objective for LiveObjective {
 /// cannot be written.
 pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     let topics = args.graph.topics()?;
-    let settings = args.drive.settings()?;
+    // The plant's [controller] limits join here once `--plant-config` carries the section.
+    let (settings, sources) = args.drive.settings(args.graph.robot, None)?;
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("ros2-{}-seed{}", args.algorithm.name(), args.seed))
     });
@@ -243,6 +251,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         output::probe_output_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }
     let plant = plants::load(args.plant, None)?;
+    eprintln!("{}", limits_line(&settings, sources));
     let stop = interrupt_flag();
     let robot = Robot::connect(topics, settings).map_err(Failure::new)?;
     let mut live = LiveObjective {

@@ -5,10 +5,11 @@
 use super::{measurement, Robot, ODOMETRY_TIMEOUT};
 use crate::evaluation::fitness::convert_config;
 use crate::evaluation::ScalarKind;
+use crate::ros2::abort::{Abort, Watch};
 use crate::ros2::bag::{BagError, EpisodeBag};
 use crate::ros2::link::{self, CommandType};
 use crate::ros2::msg::{self, Odometry, Time};
-use crate::ros2::safety::{AbortWatch, CommandShaper};
+use crate::ros2::safety::CommandShaper;
 use crate::ros2::timing::Timing;
 use crate::ros2::wait::Wait;
 use pid_nostd::fixed::types::I16F16;
@@ -22,8 +23,8 @@ use std::time::Instant;
 pub enum End {
     /// The whole route ran.
     Completed,
-    /// The error stayed above `--abort-error` for 1 s: scored unfit, the run goes on.
-    Aborted,
+    /// An abort rule fired (which one, and why): scored unfit, the run goes on.
+    Aborted(Abort),
     /// No odometry for [`ODOMETRY_TIMEOUT`]: the run must stop (exit 1).
     Timeout,
     /// Odometry comes, but no subscriber of the commands appeared within
@@ -94,7 +95,7 @@ impl Robot {
         let y0 = measurement(&odom0);
         let mut plant = LivePlant {
             shaper: CommandShaper::new(self.settings.limits),
-            watch: AbortWatch::new(self.settings.abort_error),
+            watch: Watch::new(self.settings.abort_error, self.settings.abort),
             setpoints: route.setpoints().map(|(_, r)| r).collect(),
             k: 0,
             stop,
@@ -107,8 +108,8 @@ impl Robot {
         };
         plant.record_odometry(&odom0);
         if let Some(r) = plant.setpoints.first().copied() {
-            if plant.watch.push(r, y0) {
-                plant.finish(End::Aborted);
+            if let Some(why) = plant.watch.push(r, y0, odom0.planar_position()) {
+                plant.finish(End::Aborted(why));
             }
         }
         let report = controller.run(&mut plant, route, y0, observer);
@@ -183,7 +184,7 @@ impl Controller {
 struct LivePlant<'a> {
     robot: &'a mut Robot,
     shaper: CommandShaper,
-    watch: AbortWatch,
+    watch: Watch,
     setpoints: Vec<Twist<f32>>,
     /// Index of the last measurement taken (`y_k`).
     k: usize,
@@ -284,8 +285,8 @@ impl Plant for LivePlant<'_> {
         self.record_odometry(&odom);
         let y = measurement(&odom);
         if let Some(r) = self.setpoints.get(self.k).copied() {
-            if self.watch.push(r, y) {
-                self.finish(End::Aborted);
+            if let Some(why) = self.watch.push(r, y, odom.planar_position()) {
+                self.finish(End::Aborted(why));
                 return STOPPED;
             }
         }
