@@ -429,7 +429,7 @@ fn max_distance_stops_the_episode_with_a_zero_command_and_says_so() {
     assert_eq!(lines.len(), 2, "{err}");
     assert!(lines[0].contains("max distance 1 m"), "{err}");
     let distance: f64 = lines[1]
-        .strip_prefix("aborted: the robot went ")
+        .strip_prefix("tuner-host: aborted: the robot went ")
         .and_then(|rest| rest.split(' ').next())
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("{err}"));
