@@ -239,7 +239,7 @@ fn judge(
     }
     let rms = window.rms();
     // A NaN error (a broken measurement) is over any threshold.
-    if settled && !(rms <= rules.rms) {
+    if settled && (rms.is_nan() || rms > rules.rms) {
         return Some(Abort::Rms {
             channel,
             rms,

@@ -24,7 +24,7 @@ impl DistanceWatch {
     pub fn push(&mut self, position: (f64, f64)) -> Option<Abort> {
         let (x0, y0) = *self.start.get_or_insert(position);
         let distance_m = (position.0 - x0).hypot(position.1 - y0);
-        (!(distance_m <= self.max_m)).then_some(Abort::Distance {
+        (distance_m.is_nan() || distance_m > self.max_m).then_some(Abort::Distance {
             distance_m,
             max_m: self.max_m,
         })
