@@ -4,7 +4,7 @@
 //! Ctrl-C. Every way out of a live command leaves a zero command as the last one sent.
 
 pub mod evaluate;
-mod limits;
+pub mod limits;
 mod options;
 pub mod robot;
 pub mod tune;
