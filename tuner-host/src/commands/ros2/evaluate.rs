@@ -1,6 +1,7 @@
 //! `tuner-host ros2 evaluate`: an emitted gains file on the live robot, printed as
 //! `tuner-host evaluate` prints it, then the loop's timing.
 
+use super::limits::{limits_line, AccelLimits};
 use super::{end_failure, interrupt_flag, write_log, GraphArgs, LoopArgs};
 use crate::commands::evaluate::{report_text, RouteName};
 use crate::evaluation::ScalarKind;
@@ -57,23 +58,29 @@ pub fn timing_line(t: &TimingSummary, lockstep: bool) -> String {
 /// or interrupted, or an output cannot be written.
 pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let topics = args.graph.topics()?;
-    let settings = args.drive.settings()?;
     let text = std::fs::read_to_string(&args.gains)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     let file = emit::parse(&text)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    // The plant the gains were tuned on: its [controller] section's command form and
+    // limits drive the robot (within the command line's).
+    let plant = file
+        .tuned_plant()
+        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    let setup = plant.controller_setup();
+    let (settings, sources) = args
+        .drive
+        .settings(args.graph.robot, AccelLimits::of_setup(&setup))?;
     for (flag, path) in [("--log", &args.log), ("--csv", &args.csv)] {
         if let Some(p) = path {
             output::probe_writable_file(p).map_err(|e| Failure::usage(format!("{flag} {e}")))?;
         }
     }
     let scalar = args.scalar.unwrap_or(file.scalar);
+    eprintln!("{}", limits_line(&settings, sources));
     let stop = interrupt_flag();
-    let plant = file
-        .tuned_plant()
-        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
-    robot.set_controller(plant.controller_setup());
+    robot.set_controller(setup);
     eprintln!("{}", robot.limits_line());
     let route = args.route.route();
     let mut samples = Vec::with_capacity(route.len());
@@ -101,11 +108,8 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         run_files::write_step_csv(path, output::Durability::Synced, &samples)
             .map_err(Failure::new)?;
     }
-    if episode.end == End::Aborted {
-        return Err(Failure::new(format!(
-            "aborted: the error stayed above --abort-error {} for 1 s; stopped the robot",
-            args.drive.abort_error
-        )));
+    if let End::Aborted(why) = &episode.end {
+        return Err(Failure::new(format!("aborted: {why}; stopped the robot")));
     }
     let Some(report) = &episode.report else {
         return Err(Failure::new("the episode did not run"));

@@ -9,6 +9,7 @@
 //! gains, live AE, how it ended, timing) and `--log DIR` one bag per finished episode.
 
 use super::evaluate::timing_line;
+use super::limits::{limits_line, AccelLimits};
 use super::{end_failure, interrupt_flag, GraphArgs, LoopArgs};
 use crate::commands::tune::{self as offline, External, DEFAULT_SEED};
 use crate::evaluation::fitness::{config_for, fitness_of, UNFIT};
@@ -19,6 +20,7 @@ use crate::failure::{print_stdout, Failure};
 use crate::genome::{Channel, Fitness, Genome};
 use crate::outputs::atomic as output;
 use crate::outputs::emit;
+use crate::ros2::abort::Abort;
 use crate::ros2::live::{End, Robot};
 use crate::ros2::timing::Timing;
 use crate::search::ep::Mutation;
@@ -178,6 +180,11 @@ impl LiveObjective {
                 self.stop.store(true, Ordering::SeqCst);
             }
         }
+        if let End::Aborted(why @ Abort::Distance { .. }) = &episode.end {
+            // A stop the person at the robot should hear about at once (see
+            // docs/live-safety.md): the robot is now away from its start.
+            eprintln!("stopped: episode {number}: {why}; zero command sent, scored unfit");
+        }
         let fitness = match (&episode.end, &episode.report) {
             (End::Completed, Some(report)) => fitness_of(report),
             _ => UNFIT_PAIR,
@@ -193,7 +200,7 @@ impl LiveObjective {
         row.push(format!("{:?}", fitness.angular));
         row.push(
             match episode.end {
-                End::Aborted => "aborted",
+                End::Aborted(_) => "aborted",
                 _ => "completed",
             }
             .into(),
@@ -241,7 +248,9 @@ impl Objective for LiveObjective {
         };
         Some(match (&ep.end, &ep.report) {
             (End::Completed, Some(report)) => Ok(fitness_of(report)),
-            (End::Aborted, _) => Err("aborted by the live safety: do not flash these gains".into()),
+            (End::Aborted(why), _) => Err(format!(
+                "aborted by the live safety ({why}): do not flash these gains"
+            )),
             (end, _) => Err(format!("the episode did not finish: {end:?}")),
         })
     }
@@ -254,7 +263,14 @@ impl Objective for LiveObjective {
 /// cannot be written.
 pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     let topics = args.graph.topics()?;
-    let settings = args.drive.settings()?;
+    // The plant's [controller] limits join here once `--plant-config` carries the section.
+    // The model behind the robot: its [controller] section's command form and limits
+    // drive the robot (within the command line's).
+    let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+    let (settings, sources) = args.drive.settings(
+        args.graph.robot,
+        AccelLimits::of_setup(&plant.controller_setup()),
+    )?;
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("ros2-{}-seed{}", args.algorithm.name(), args.seed))
     });
@@ -267,7 +283,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     if let Some(dir) = &args.log {
         output::probe_output_dir(dir).map_err(|e| Failure::usage(format!("--log {e}")))?;
     }
-    let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+    eprintln!("{}", limits_line(&settings, sources));
     let stop = interrupt_flag();
     let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
     robot.set_controller(plant.controller_setup());
