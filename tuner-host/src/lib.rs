@@ -36,6 +36,8 @@ pub mod search;
 
 pub mod run;
 
+pub mod margins;
+
 pub mod verdict;
 
 pub mod outputs;

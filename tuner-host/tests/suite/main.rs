@@ -28,6 +28,7 @@ mod identify_for_control;
 mod identify_husky;
 mod identify_recovery;
 mod lanes_isa;
+mod margins;
 mod plot;
 mod simc_integrating;
 mod support;

@@ -1,0 +1,322 @@
+//! The margins of one loop `L = C·P` from its frequency response on a grid, refined.
+//!
+//! With `w = z⁻¹ = e^{−jθ}` and `L = N/D` (`N = N_c·N_p`, `D = D_c·D_p`, polynomials in
+//! `w`), the closed loop's characteristic polynomial is `Q = D + N`; its poles are the
+//! inverses of `Q`'s zeros, so the loop is stable exactly when `Q` has no zero in the
+//! closed unit disk, i.e. when `Q(e^{jθ})` winds around 0 zero times as θ goes round
+//! the circle (the argument principle). `Q` has real coefficients, so half the circle,
+//! `θ ∈ [0, π]`, gives half the winding; it is counted in quarter turns between grid
+//! points, a step that jumps two quadrants being split until it does not. `S = D/Q` and
+//! `T = N/Q` need no division by `D`, which vanishes at `θ = 0` under integral action.
+
+use super::complex::Complex;
+use super::controller::ControllerPolynomials;
+use super::plant_models::ChannelModel;
+
+/// One grid point: `θ = ω·T` and `w = e^{−jθ}`.
+#[derive(Clone, Copy, Debug)]
+pub struct GridPoint {
+    /// Normalised frequency, rad per sample.
+    pub theta: f64,
+    /// `e^{−jθ}`.
+    pub w: Complex,
+}
+
+/// The grid: `θᵢ = π·(i/n)²`, dense at low frequencies (the first step is `π/n²`), the
+/// last step `2π/n`.
+pub fn grid(n: usize) -> Vec<GridPoint> {
+    (0..=n)
+        .map(|i| {
+            let theta = std::f64::consts::PI * (i as f64 / n as f64).powi(2);
+            GridPoint {
+                theta,
+                w: Complex::delay(theta),
+            }
+        })
+        .collect()
+}
+
+/// The figures of one loop, `θ` in rad per sample (scaled to rad/s by the caller).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopFigures {
+    /// Whether the closed loop is stable.
+    pub stable: bool,
+    /// The gain margin (a factor) and its `θ`; `inf` if the phase never crosses −180°.
+    pub gain_margin: (f64, f64),
+    /// The phase margin (rad) and the crossover `θ`; `inf` if `|L|` never crosses 1.
+    pub phase_margin: (f64, f64),
+    /// The delay margin in samples (`PM/θ_c`, the smallest over crossovers).
+    pub delay_margin: f64,
+    /// `max |S|`, `max |T|`.
+    pub ms: f64,
+    /// See `ms`.
+    pub mt: f64,
+    /// The first `θ` at which `|T|` falls 3 dB under `|T(1)|`; `inf` if never.
+    pub bandwidth: f64,
+}
+
+/// A plant channel: its model and its `(N_p, D_p)` on the grid.
+#[derive(Clone, Debug)]
+pub struct ChannelResponse {
+    /// The model, for evaluations between grid points.
+    pub model: ChannelModel,
+    /// `(N_p(wᵢ), D_p(wᵢ))` on the grid.
+    pub on_grid: Vec<(Complex, Complex)>,
+}
+
+impl ChannelResponse {
+    /// `model` evaluated on `grid`.
+    pub fn new(model: ChannelModel, grid: &[GridPoint]) -> Self {
+        let on_grid = grid.iter().map(|g| model.at(g.w)).collect();
+        Self { model, on_grid }
+    }
+}
+
+impl ChannelModel {
+    /// `(N_p(w), D_p(w))`.
+    pub fn at(&self, w: Complex) -> (Complex, Complex) {
+        (
+            w.polynomial(&self.numerator),
+            w.polynomial(&self.denominator),
+        )
+    }
+}
+
+/// The loop's `(N, D)` at `θ`, off the grid.
+fn loop_at(plant: &ChannelModel, c: &ControllerPolynomials, theta: f64) -> (Complex, Complex) {
+    let w = Complex::delay(theta);
+    let (np, dp) = plant.at(w);
+    let (nc, dc) = c.at(w);
+    (nc * np, dc * dp)
+}
+
+fn norm2(z: Complex) -> f64 {
+    z.re * z.re + z.im * z.im
+}
+
+/// `N·conj(D)`: `L` times the positive `|D|²`, so it has `L`'s phase and signs.
+fn cross(n: Complex, d: Complex) -> Complex {
+    Complex::new(n.re * d.re + n.im * d.im, n.im * d.re - n.re * d.im)
+}
+
+/// The quadrant of `z`, each a half-open quarter turn, counted anticlockwise: `[0, π/2)`,
+/// `[π/2, π]`, `(π, 3π/2]`, `(3π/2, 2π)`.
+fn quadrant(z: Complex) -> i32 {
+    match (z.re > 0.0, z.im >= 0.0) {
+        (true, true) => 0,
+        (false, true) => 1,
+        (false, false) => 2,
+        (true, false) => 3,
+    }
+}
+
+/// The quarter turns `Q` makes from `θa` to `θb`, split while a step jumps two quadrants;
+/// `None` if that does not resolve (a zero of `Q` on the circle, or nearly).
+fn quarters(
+    plant: &ChannelModel,
+    c: &ControllerPolynomials,
+    (ta, qa): (f64, i32),
+    (tb, qb): (f64, i32),
+    depth: u32,
+) -> Option<i32> {
+    match (qb - qa).rem_euclid(4) {
+        0 => Some(0),
+        1 => Some(1),
+        3 => Some(-1),
+        _ if depth == 0 => None,
+        _ => {
+            let tm = 0.5 * (ta + tb);
+            let (n, d) = loop_at(plant, c, tm);
+            let qm = quadrant(n + d);
+            Some(
+                quarters(plant, c, (ta, qa), (tm, qm), depth - 1)?
+                    + quarters(plant, c, (tm, qm), (tb, qb), depth - 1)?,
+            )
+        }
+    }
+}
+
+/// The `θ` in `[a, b]` where `f` changes sign (given it does), by bisection.
+fn root(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let fa_negative = f(a) < 0.0;
+    for _ in 0..40 {
+        let m = 0.5 * (a + b);
+        if (f(m) < 0.0) == fa_negative {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The largest `f` on `[a, b]` near its grid maximum, by golden-section search.
+fn peak(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    const R: f64 = 0.618_033_988_749_894_9;
+    let (mut x1, mut x2) = (b - R * (b - a), a + R * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..40 {
+        if f1 < f2 {
+            a = x1;
+            (x1, f1) = (x2, f2);
+            x2 = a + R * (b - a);
+            f2 = f(x2);
+        } else {
+            b = x2;
+            (x2, f2) = (x1, f1);
+            x1 = b - R * (b - a);
+            f1 = f(x1);
+        }
+    }
+    f1.max(f2).max(f(a)).max(f(b))
+}
+
+/// What one pass over the grid finds: the extremes and where the crossings lie.
+#[derive(Default)]
+struct Sweep {
+    quarter_turns: i32,
+    resolved: bool,
+    ms: (f64, usize),
+    mt: (f64, usize),
+    gain_crossings: Vec<usize>,
+    phase_crossings: Vec<usize>,
+    bandwidth: Option<usize>,
+    t0: f64,
+}
+
+fn sweep(grid: &[GridPoint], plant: &ChannelResponse, c: &ControllerPolynomials) -> Sweep {
+    let mut s = Sweep {
+        resolved: true,
+        ..Sweep::default()
+    };
+    let mut previous: Option<(f64, i32, f64, Complex)> = None;
+    for (i, (g, &(np, dp))) in grid.iter().zip(&plant.on_grid).enumerate() {
+        let (nc, dc) = c.at(g.w);
+        let (n, d) = (nc * np, dc * dp);
+        let q = n + d;
+        let (n2, d2, q2) = (norm2(n), norm2(d), norm2(q));
+        let (s2, t2) = (d2 / q2, n2 / q2);
+        let qd = quadrant(q);
+        let l = cross(n, d);
+        let magnitude = n2 - d2;
+        if i == 0 {
+            s.t0 = t2;
+        }
+        if s2 > s.ms.0 {
+            s.ms = (s2, i);
+        }
+        if t2 > s.mt.0 {
+            s.mt = (t2, i);
+        }
+        if s.bandwidth.is_none() && i > 0 && t2 < 0.5 * s.t0 {
+            s.bandwidth = Some(i);
+        }
+        if let Some((theta, q_prev, m_prev, l_prev)) = previous {
+            match quarters(&plant.model, c, (theta, q_prev), (g.theta, qd), 16) {
+                Some(turns) => s.quarter_turns += turns,
+                None => s.resolved = false,
+            }
+            if (m_prev < 0.0) != (magnitude < 0.0) {
+                s.gain_crossings.push(i);
+            }
+            let negative = l.re < 0.0 || l_prev.re < 0.0;
+            if i > 1 && negative && (l_prev.im < 0.0) != (l.im < 0.0) {
+                s.phase_crossings.push(i);
+            }
+        }
+        previous = Some((g.theta, qd, magnitude, l));
+    }
+    s
+}
+
+/// The figures of the loop `C·P` for the plant channel `plant`.
+pub fn analyse(
+    grid: &[GridPoint],
+    plant: &ChannelResponse,
+    c: &ControllerPolynomials,
+) -> LoopFigures {
+    let s = sweep(grid, plant, c);
+    let model = &plant.model;
+    let at = |theta: f64| loop_at(model, c, theta);
+    let span = |i: usize| {
+        let a = grid.get(i.saturating_sub(1)).map_or(0.0, |g| g.theta);
+        let b = grid.get(i).map_or(a, |g| g.theta);
+        (a, b)
+    };
+    let around = |i: usize| {
+        let a = grid.get(i.saturating_sub(1)).map_or(0.0, |g| g.theta);
+        let b = grid.get(i + 1).or(grid.last()).map_or(a, |g| g.theta);
+        (a, b)
+    };
+    // The winding of the whole circle is twice that of the half: quarter turns / 2.
+    let stable = s.resolved && s.quarter_turns == 0;
+    let mut gain_margin = (f64::INFINITY, f64::INFINITY);
+    for &i in &s.phase_crossings {
+        let (a, b) = span(i);
+        let theta = root(a, b, |t| {
+            let (n, d) = at(t);
+            cross(n, d).im
+        });
+        let (n, d) = at(theta);
+        let l = cross(n, d);
+        let gm = (norm2(d) / norm2(n)).sqrt();
+        // Stable: the gain increase that reaches instability first (crossings at which
+        // |L| > 1 are lower margins, of a loop stable only above some gain).
+        if l.re < 0.0 && (gm > 1.0 || !stable) && gm < gain_margin.0 {
+            gain_margin = (gm, theta);
+        }
+    }
+    let mut phase_margin = (f64::INFINITY, f64::INFINITY);
+    let mut delay_margin = f64::INFINITY;
+    for &i in &s.gain_crossings {
+        let (a, b) = span(i);
+        let theta = root(a, b, |t| {
+            let (n, d) = at(t);
+            norm2(n) - norm2(d)
+        });
+        let (n, d) = at(theta);
+        let pm = std::f64::consts::PI + cross(n, d).arg();
+        let pm = if pm > std::f64::consts::PI {
+            pm - 2.0 * std::f64::consts::PI
+        } else {
+            pm
+        };
+        if pm < phase_margin.0 {
+            phase_margin = (pm, theta);
+        }
+        delay_margin = delay_margin.min((pm / theta).max(0.0));
+    }
+    let s_at = |t: f64| {
+        let (n, d) = at(t);
+        (norm2(d) / norm2(n + d)).sqrt()
+    };
+    let t_at = |t: f64| {
+        let (n, d) = at(t);
+        (norm2(n) / norm2(n + d)).sqrt()
+    };
+    let (ms, mt) = if stable {
+        let (a, b) = around(s.ms.1);
+        let (c0, c1) = around(s.mt.1);
+        (
+            peak(a, b, s_at).max(s.ms.0.sqrt()),
+            peak(c0, c1, t_at).max(s.mt.0.sqrt()),
+        )
+    } else {
+        delay_margin = 0.0;
+        (f64::INFINITY, f64::INFINITY)
+    };
+    let t0 = s.t0.sqrt();
+    let bandwidth = s.bandwidth.map_or(f64::INFINITY, |i| {
+        let (a, b) = span(i);
+        root(a, b, |t| t_at(t) - t0 / std::f64::consts::SQRT_2)
+    });
+    LoopFigures {
+        stable,
+        gain_margin,
+        phase_margin,
+        delay_margin,
+        ms,
+        mt,
+        bandwidth,
+    }
+}

@@ -1,0 +1,108 @@
+//! The margins against python-control (`scripts/margins_check.py` wrote the fixtures):
+//! the same loops, built independently, must agree within GM and Ms 1 %, PM 0.5°, delay
+//! margin 2 %.
+
+use pid_nostd::{Gains, PidConfig};
+use plant_model::{FopdtParams, MorseLikeParams, SopdtParams};
+use std::collections::HashMap;
+use tuner_host::genome::Channel;
+use tuner_host::margins::{ChannelMargins, ChannelModel, LoopForm, PlantResponse};
+
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/margins.csv");
+
+fn margins_of(row: &HashMap<String, String>) -> ChannelMargins {
+    let f = |k: &str| row[k].parse::<f32>().unwrap();
+    let model = match row["plant"].as_str() {
+        "fopdt" => ChannelModel::fopdt(&FopdtParams {
+            gain: f("gain"),
+            time_constant_s: f("tau1_s"),
+            dead_time_s: f("dead_time"),
+        }),
+        "sopdt" => ChannelModel::sopdt(&SopdtParams {
+            gain: f("gain"),
+            time_constant_s: f("tau1_s"),
+            time_constant2_s: f("tau2_s"),
+            dead_time_s: f("dead_time"),
+        }),
+        "morse" => ChannelModel::morse_like(&MorseLikeParams {
+            lag_time_constant_s: f("tau1_s"),
+            extra_delay_samples: f("dead_time") as u8,
+            ..MorseLikeParams::default()
+        }),
+        other => panic!("unknown plant {other}"),
+    };
+    let mut config = PidConfig::new(Gains::new(f("kp"), f("ki"), f("kd")), 0.02, -10.0, 10.0);
+    config.derivative_filter_s = f("filter_s");
+    let form = match row["form"].as_str() {
+        "effort" => LoopForm::Effort,
+        _ => LoopForm::Velocity,
+    };
+    PlantResponse::from_models(vec![model.clone()], vec![model]).channel_margins(
+        Channel::Linear,
+        &config,
+        form,
+    )
+}
+
+fn within(name: &str, case: &str, got: f32, want: f64, ok: impl Fn(f64, f64) -> bool) {
+    let got = f64::from(got);
+    let agree = (got.is_infinite() && want.is_infinite()) || ok(got, want);
+    assert!(agree, "{case}: {name} = {got}, python-control {want}");
+}
+
+#[test]
+fn margins_fixtures_agree_with_python_control() {
+    let mut reader = csv::Reader::from_path(FIXTURES).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let mut cases = 0;
+    let mut unstable = 0;
+    for record in reader.records() {
+        let record = record.unwrap();
+        let row: HashMap<String, String> = header
+            .iter()
+            .zip(record.iter())
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let case = row["case"].clone();
+        let want = |k: &str| row[k].parse::<f64>().unwrap();
+        let m = margins_of(&row);
+        assert_eq!(m.stable, want("stable") == 1.0, "{case}: stability");
+        let relative = |tolerance: f64| move |g: f64, w: f64| ((g - w) / w).abs() <= tolerance;
+        // 1 % on the gain margin as a factor: 20·log10(1.01) dB.
+        within("gm_db", &case, m.gm_db, want("gm_db"), |g, w| {
+            (g - w).abs() <= 20.0 * 1.01_f64.log10()
+        });
+        within("pm_deg", &case, m.pm_deg, want("pm_deg"), |g, w| {
+            (g - w).abs() <= 0.5
+        });
+        within("ms", &case, m.ms, want("ms"), relative(0.01));
+        within("mt", &case, m.mt, want("mt"), relative(0.01));
+        within(
+            "delay_margin_s",
+            &case,
+            m.delay_margin_s,
+            want("delay_margin_s"),
+            |g, w| (g - w).abs() <= 0.02 * w.abs(),
+        );
+        within(
+            "crossover_rad_s",
+            &case,
+            m.crossover_rad_s,
+            want("crossover_rad_s"),
+            relative(0.01),
+        );
+        within(
+            "gm_rad_s",
+            &case,
+            m.gm_rad_s,
+            want("gm_rad_s"),
+            relative(0.01),
+        );
+        cases += 1;
+        unstable += usize::from(!m.stable);
+    }
+    assert!(
+        cases >= 6 && unstable >= 1,
+        "{cases} cases, {unstable} unstable"
+    );
+}
