@@ -217,3 +217,22 @@ impl PlantResponse {
         )
     }
 }
+
+/// The form every preset is run in today: each preset's own accumulation (`morse-like`)
+/// is inside its model, so the PID output is the plant's input.
+pub fn preset_form(_plant: &AnyPlant) -> LoopForm {
+    LoopForm::Effort
+}
+
+/// The two `margins channel=...` lines (each ending in a newline) of `config` on `plant`.
+///
+/// # Errors
+/// The Husky's linearisation finds no operating point.
+pub fn lines(plant: &AnyPlant, config: &DualPidConfig<f32>) -> Result<String, String> {
+    let m = PlantResponse::new(plant)?.margins(config, preset_form(plant));
+    Ok(format!(
+        "{}\n{}\n",
+        m.linear.line(Channel::Linear),
+        m.angular.line(Channel::Angular)
+    ))
+}

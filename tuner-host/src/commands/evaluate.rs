@@ -102,6 +102,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         plants::load(plant_name, args.plant_config.as_deref())?
     };
     let scalar = args.scalar.unwrap_or(file.scalar);
+    let margins = crate::margins::lines(&plant, &file.config).map_err(Failure::new)?;
     let closed_loop = ClosedLoop::new(plant, scalar);
     let route = args.route.route();
     let (report, samples) = closed_loop
@@ -112,7 +113,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
                 args.gains.display()
             ))
         })?;
-    let text = report_text(args.route, &report);
+    let text = with_margins(&report_text(args.route, &report), &margins);
     // On the file's own plant and number type its header's AE line for this route is what
     // these gains score; a difference means values edited by hand (the reader takes
     // any value in the emitted form) or another tuner version: say so, the header is stale.
@@ -140,6 +141,13 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     }
     print_stdout(&text)?;
     Ok(0)
+}
+
+/// `text` with the `margins` lines after its first line (the AE line stays first).
+fn with_margins(text: &str, margins: &str) -> String {
+    let split = text.find('\n').map_or(text.len(), |i| i + 1);
+    let (first, rest) = text.split_at(split);
+    format!("{first}{margins}{rest}")
 }
 
 /// What `evaluate` prints for `report` on `route`: the line

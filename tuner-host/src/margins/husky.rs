@@ -5,9 +5,10 @@
 //! it has margins only about an operating point. Those taken are the routes' own: every
 //! (linear, angular) setpoint the train and test routes hold. At each, the efforts that
 //! hold the plant there are found by a slow integral loop on the simulated plant; a copy
-//! of the settled plant then gets a one-sample effort pulse on one channel (the other
+//! of the settled plant then gets a small effort step on one channel (the other
 //! channel's effort held), and the difference of its measured output from an unpulsed
-//! copy's, divided by the pulse, is that channel's impulse response from effort to
+//! copy's, divided by the pulse, is that channel's impulse response (taken as the
+//! differences of a step response: see [`impulse`]) from effort to
 //! measurement: delay line and encoder averaging included. Its first [`TAPS`] samples
 //! are the plant as a polynomial in `z⁻¹` (an FIR model). The simulated encoder is given
 //! 10⁸ counts per metre and no noise, so that counts do not hide a small signal.
@@ -22,9 +23,9 @@ use plant_model::{Husky, HuskyParams, Plant, Route, SensorNoise};
 /// before; a test checks the tail).
 pub const TAPS: usize = 256;
 
-/// The effort pulse, small against the operating efforts and large against `f32`
+/// The effort step, small against the operating efforts and large against `f32`
 /// rounding of the measured speed.
-const PULSE: f32 = 0.01;
+const PULSE: f32 = 0.02;
 
 /// Samples the integral loop gets to settle on an operating point (40 s).
 const SETTLE_SAMPLES: usize = 2000;
@@ -85,7 +86,10 @@ fn settle(plant: &mut Husky, setpoint: Twist<f32>) -> Option<Twist<f32>> {
     (close(y.linear, setpoint.linear) && close(y.angular, setpoint.angular)).then_some(effort)
 }
 
-/// The impulse response of `channel` (true: linear) about the settled `plant`.
+/// The impulse response of `channel` (true: linear) about the settled `plant`, as the
+/// differences of its step response: the plant's `f32` state settles into any of a band
+/// of rounding-level equilibria, which after a pulse would leave a lasting offset (5 % of
+/// the DC gain over the taps) but is a 10⁻⁴ error on a step's final value.
 fn impulse(plant: &Husky, effort: Twist<f32>, linear: bool) -> ChannelModel {
     let (mut base, mut pulsed) = (*plant, *plant);
     let mut first = effort;
@@ -95,15 +99,18 @@ fn impulse(plant: &Husky, effort: Twist<f32>, linear: bool) -> ChannelModel {
         first.angular += PULSE;
     }
     let mut numerator = vec![0.0];
-    for k in 0..TAPS {
+    let mut previous = 0.0;
+    for _ in 0..TAPS {
         let y0 = base.step(effort);
-        let y1 = pulsed.step(if k == 0 { first } else { effort });
+        let y1 = pulsed.step(first);
         let (a, b) = if linear {
             (y0.linear, y1.linear)
         } else {
             (y0.angular, y1.angular)
         };
-        numerator.push(f64::from(b - a) / f64::from(PULSE));
+        let step = f64::from(b - a) / f64::from(PULSE);
+        numerator.push(step - previous);
+        previous = step;
     }
     ChannelModel {
         numerator,

@@ -106,3 +106,111 @@ fn margins_fixtures_agree_with_python_control() {
         "{cases} cases, {unstable} unstable"
     );
 }
+
+/// The Husky's pulse responses have died out within the taps kept (so its FIR model is
+/// the plant), and its margins exist for gains near those it is tuned to.
+#[test]
+fn the_husky_linearisation_is_complete_and_has_margins() {
+    let points =
+        tuner_host::margins::husky::linearise(&plant_model::HuskyParams::default()).unwrap();
+    // Train's -0.3 and 0.3, test's 0.1; the test route's 0.7 m/s with 0.7 rad/s needs a
+    // side's effort past its limit.
+    assert_eq!(
+        points.len(),
+        3,
+        "{:?}",
+        points.iter().map(|p| p.setpoint).collect::<Vec<_>>()
+    );
+    for p in &points {
+        for model in [&p.linear, &p.angular] {
+            let peak = model.numerator.iter().fold(0.0_f64, |a, &h| a.max(h.abs()));
+            let tail = model
+                .numerator
+                .iter()
+                .rev()
+                .take(20)
+                .fold(0.0_f64, |a, &h| a.max(h.abs()));
+            assert!(
+                peak > 0.0 && tail < 1e-3 * peak,
+                "{:?}: peak {peak}, tail {tail}",
+                p.setpoint
+            );
+        }
+    }
+    let plant = plant_model::AnyPlant::preset("husky").unwrap();
+    let config = plant_model::controller_setup::husky_loop(Gains::new(1.0, 2.0, 0.0));
+    let m = PlantResponse::new(&plant).unwrap().channel_margins(
+        Channel::Linear,
+        &config,
+        LoopForm::Effort,
+    );
+    assert!(
+        m.stable && m.ms > 1.0 && m.ms < 3.0 && m.gm_db > 0.0 && m.pm_deg > 0.0,
+        "{m:?}"
+    );
+}
+
+/// `evaluate` prints both margins lines right after its AE line, for every preset, with
+/// the fields in the documented order.
+#[test]
+fn evaluate_prints_margins_lines_after_the_ae_line_for_every_plant() {
+    for plant in ["husky", "morse-like", "fopdt", "sopdt"] {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path();
+        crate::support::cli::tuner_ok(
+            &[
+                "--experiment",
+                "2",
+                "--generations",
+                "2",
+                "--population",
+                "4",
+                "--plant",
+                plant,
+                "--out",
+                "out",
+                "--emit",
+                "gains.rs",
+                "--quiet",
+            ],
+            path,
+        );
+        let o = crate::support::cli::tuner_ok(&["evaluate", "--gains", "gains.rs"], path);
+        let text = String::from_utf8(o.stdout).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(
+            lines[0].starts_with("route=train ae_linear="),
+            "{plant}: {text}"
+        );
+        for (line, channel) in lines[1..3].iter().zip(["linear", "angular"]) {
+            let keys: Vec<&str> = line
+                .split(' ')
+                .skip(1)
+                .map(|kv| kv.split('=').next().unwrap())
+                .collect();
+            assert!(
+                line.starts_with(&format!("margins channel={channel} ")),
+                "{plant}: {line}"
+            );
+            assert_eq!(
+                keys,
+                [
+                    "channel",
+                    "gm_db",
+                    "gm_rad_s",
+                    "pm_deg",
+                    "crossover_rad_s",
+                    "ms",
+                    "mt",
+                    "delay_margin_s",
+                    "bandwidth_rad_s"
+                ],
+                "{plant}: {line}"
+            );
+            for kv in line.split(' ').skip(2) {
+                let v = kv.split('=').nth(1).unwrap();
+                assert!(v == "inf" || v.parse::<f32>().is_ok(), "{plant}: {line}");
+            }
+        }
+    }
+}
