@@ -10,10 +10,15 @@
 //!   gets from its step test on the same plant and scalar (3 evaluations where the step
 //!   settles, more on a slow lag or an integrating plant).
 //!
+//! - the margins of the linear loop ([`margins`]): Ms over its bound (`--max-ms`, default
+//!   2), a gain margin under 6 dB or a phase margin under 30°; an unstable linear loop is
+//!   also a reason not to flash the gains at all ([`Verdict::line`]).
+//!
 //! A setpoint the plant cannot reach with the command held at its limit (the Husky's test
 //! route asks for 0.7 m/s with 0.7 rad/s) is a fact about the route, not the gains: a
 //! `note: ` line instead.
 
+pub mod margins;
 pub mod signal;
 
 use crate::evaluation::fitness::fitness_of;
@@ -41,6 +46,14 @@ pub struct Verdict {
     pub notes: Vec<String>,
     /// The SIMC rule's AE on the train and test routes, when its step test ran.
     pub baseline: Option<(Fitness, Fitness)>,
+    /// The command that runs the SIMC rule on the same plant.
+    pub baseline_command: String,
+    /// The `margins channel=...` lines of the result, linear first, then the `verdict: `
+    /// line once the command is known ([`Verdict::conclude`]): stdout, the gains file's
+    /// header and `report.md` carry them.
+    pub robustness: Vec<String>,
+    /// Why the gains must not be flashed (an unstable linear loop), each also a warning.
+    pub do_not_flash: Vec<String>,
 }
 
 impl Verdict {
@@ -94,15 +107,31 @@ fn actuator_saturated(plant: &AnyPlant, window: &[Sample]) -> bool {
     }
 }
 
-/// Judges `config` on `closed_loop` (the nominal plant and scalar of the run).
-/// `baseline_command` is the command line that runs the SIMC rule on the same plant, named
-/// in the warning when it does better.
+/// Judges `config` on `closed_loop` (the nominal plant and scalar of the run), its margins
+/// against the default Ms bound. `baseline_command` is the command line that runs the SIMC
+/// rule on the same plant, named in the warning when it does better.
 pub fn judge(
     closed_loop: &ClosedLoop,
     config: &DualPidConfig<f32>,
     baseline_command: &str,
 ) -> Verdict {
+    judge_with(
+        closed_loop,
+        config,
+        baseline_command,
+        margins::DEFAULT_MAX_MS,
+    )
+}
+
+/// [`judge`] with the Ms bound `max_ms` (`--max-ms`).
+pub fn judge_with(
+    closed_loop: &ClosedLoop,
+    config: &DualPidConfig<f32>,
+    baseline_command: &str,
+    max_ms: f32,
+) -> Verdict {
     let mut verdict = Verdict::default();
+    verdict.baseline_command = baseline_command.to_string();
     let mut oscillations: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
     let mut misses: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
     let mut steps = [0_usize; 2];
@@ -215,6 +244,7 @@ pub fn judge(
         }
     }
     baseline(&mut verdict, closed_loop, &ours, baseline_command);
+    margins::judge(&mut verdict, closed_loop.plant(), config, max_ms);
     verdict
 }
 

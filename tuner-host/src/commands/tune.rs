@@ -98,6 +98,20 @@ pub struct TuneArgs {
     /// output directory is still written, its `report.md` saying why).
     #[arg(long)]
     pub strict: bool,
+    /// Robustness bound: a candidate whose sensitivity peak Ms (docs/margins.md) exceeds
+    /// this is infeasible; the verdict warns above it (default 2, the bound unset).
+    #[arg(long, value_name = "MS", value_parser = parse_max_ms)]
+    pub max_ms: Option<f32>,
+}
+
+/// `--max-ms`: a number above 1 (every loop here has Ms >= 1), `inf` for no bound.
+pub fn parse_max_ms(text: &str) -> Result<f32, String> {
+    match text.parse::<f32>() {
+        Ok(v) if v > 1.0 => Ok(v),
+        _ => Err(format!(
+            "{text:?}: a sensitivity peak bound is a number above 1"
+        )),
+    }
 }
 
 /// Runs a tuning run and writes its outputs; the exit code (0, or 130 when interrupted).
@@ -335,11 +349,13 @@ pub fn command_with(
             "interrupted before the first generation; nothing written",
         ));
     };
-    let verdict = verdict::judge(
+    let mut verdict = verdict::judge_with(
         &reporter,
         &result.config,
         &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
+        args.max_ms.unwrap_or(verdict::margins::DEFAULT_MAX_MS),
     );
+    verdict.conclude(&retune_command(&settings.command));
     let refused = args.strict && !verdict.warnings.is_empty();
     // An offline run that ran to its end is written again byte for byte by its command and
     // seed (in report.md): its files are renamed into place unsynced, unless it took a
@@ -392,6 +408,9 @@ pub fn command_with(
     for line in verdict.lines() {
         eprintln!("{line}");
     }
+    // The margins and the verdict close stdout, --quiet or not: its last line is the
+    // verdict (SPEC §10).
+    print_stdout(&format!("{}\n", verdict.robustness.join("\n")))?;
     if refused {
         return Err(Failure::new(format!(
             "--strict: {} warning{} on the result{}",
@@ -414,6 +433,15 @@ pub fn command_with(
         return Ok((130, Some(result)));
     }
     Ok((0, Some(result)))
+}
+
+/// The command line a `try:` extends: the run's own, or its general form if unknown.
+fn retune_command(command: &str) -> String {
+    if command.is_empty() {
+        "tuner-host ...".to_string()
+    } else {
+        command.to_string()
+    }
 }
 
 /// Checks, before any work, that the run's folder `out` and its gains file `emit` can be

@@ -47,6 +47,17 @@ pub fn verdict_markdown(verdict: &Verdict) -> String {
          0.01) with the command not held at its limit, and an AE more than 20 % worse than the \
          SIMC rule's from its step test on the same plant are warnings.\n\n",
     );
+    if !verdict.robustness.is_empty() {
+        md.push_str(
+            "Margins of the linear loop per channel (docs/margins.md): Ms over its bound \
+             (`--max-ms`, default 2), a gain margin under 6 dB or a phase margin under 30° are \
+             warnings; an unstable loop is a reason not to flash the gains.\n\n```text\n",
+        );
+        for line in &verdict.robustness {
+            let _ = writeln!(md, "{line}");
+        }
+        md.push_str("```\n\n");
+    }
     if verdict.warnings.is_empty() {
         md.push_str("No warning.\n");
     }

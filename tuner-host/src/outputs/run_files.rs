@@ -71,6 +71,7 @@ pub fn gains_file(
         config: result.config,
         warnings: verdict.warnings.clone(),
         notes: verdict.notes.clone(),
+        robustness: verdict.robustness.clone(),
     }
 }
 

@@ -7,6 +7,10 @@
 //! bit_identical::`; a speed-up never may. Rewritten once since, for prose only: the
 //! verdict paragraph of `report.md` (every `report.md` hash, no other file) now names the
 //! three swings and the periodicity test that the check has required since 826bd0b.
+//! Rewritten again for added lines only (issue 26, margins): `evaluate`'s two `margins`
+//! lines, and in `gains.rs` and `report.md` those lines, the `verdict:` line and the
+//! margins' warnings; every `generations.csv`, `summary.csv`, `step_*.csv` and
+//! `compare.md` hash is unchanged, so every result is.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::fmt::Write as _;

@@ -120,8 +120,11 @@ fn strict_turns_the_warnings_into_exit_1_and_emits_nothing() {
     assert!(report.contains("- warning: "), "{report}");
 }
 
+/// EP+ on the Husky: no time-domain warning, only the route's note, but its margins are
+/// past the guidelines (Ms over 2 on the angular loop): a doubtful verdict, the last
+/// stdout line, naming a re-run under an Ms bound; the file is written with both.
 #[test]
-fn ep_plus_on_the_husky_gets_no_warning_only_the_route_note() {
+fn ep_plus_on_the_husky_is_doubtful_for_its_margins_only() {
     let dir = tempfile::tempdir().unwrap();
     let o = run(
         &[
@@ -132,13 +135,14 @@ fn ep_plus_on_the_husky_gets_no_warning_only_the_route_note() {
             "--out",
             "out",
             "-q",
-            "--strict",
         ],
         dir.path(),
     );
     let err = text(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert!(lines_with(&err, "warning: ").is_empty(), "{err}");
+    let warnings = lines_with(&err, "warning: ");
+    assert!(!warnings.is_empty(), "{err}");
+    assert!(warnings.iter().all(|w| w.contains(" loop: ")), "{err}");
     let notes = lines_with(&err, "note: ");
     assert!(
         notes
@@ -146,7 +150,18 @@ fn ep_plus_on_the_husky_gets_no_warning_only_the_route_note() {
             .any(|n| n.contains("test route") && n.contains("0.7")),
         "{err}"
     );
+    let out = text(&o.stdout);
+    let last = out.lines().last().unwrap_or("");
+    let first = warnings[0].strip_prefix("warning: ").unwrap();
+    assert!(
+        last.starts_with(&format!("verdict: doubtful: {first}; try: tuner-host "))
+            && last.ends_with(" --max-ms 1.6"),
+        "{out}"
+    );
+    assert_eq!(lines_with(&out, "margins channel=").len(), 2, "{out}");
     let gains = std::fs::read_to_string(dir.path().join("gains.rs")).unwrap();
-    assert!(!gains.contains("// warning: "));
+    assert_eq!(lines_with(&gains, "// warning: ").len(), warnings.len());
     assert_eq!(lines_with(&gains, "// note: ").len(), notes.len());
+    assert_eq!(lines_with(&gains, "// margins channel=").len(), 2);
+    assert!(gains.contains(&format!("// {last}\n")), "{gains}");
 }

@@ -260,6 +260,7 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
         },
         warnings: header_lines(text, "// warning: "),
         notes: header_lines(text, "// note: "),
+        robustness: super::parse::robustness_lines(text),
     };
     exactly(text, &render_c(&file), file)
 }

@@ -172,6 +172,14 @@ pub(super) fn header_lines(text: &str, prefix: &str) -> Vec<String> {
         .collect()
 }
 
+/// The header's `// margins ...` and `// verdict: ...` lines, without the `// `.
+pub(super) fn robustness_lines(text: &str) -> Vec<String> {
+    header_lines(text, "// ")
+        .into_iter()
+        .filter(|l| l.starts_with("margins channel=") || l.starts_with("verdict: "))
+        .collect()
+}
+
 /// What the comment header (`render::comment_header`) says: provenance, AE train, AE
 /// test (the warning and note lines are [`header_lines`]). The byte comparison with the
 /// rendered file checks the rest.
@@ -303,6 +311,7 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
         },
         warnings: header_lines(text, "// warning: "),
         notes: header_lines(text, "// note: "),
+        robustness: robustness_lines(text),
     };
     exactly(text, &render(&file), file)
 }

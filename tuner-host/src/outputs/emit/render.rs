@@ -126,6 +126,9 @@ pub(super) fn comment_header(file: &GainsFile) -> String {
         "// AE test: linear={:?} angular={:?}",
         file.ae_test.linear, file.ae_test.angular
     );
+    for line in &file.robustness {
+        let _ = writeln!(out, "// {}", one_line(line));
+    }
     for warning in &file.warnings {
         let _ = writeln!(out, "// warning: {}", one_line(warning));
     }

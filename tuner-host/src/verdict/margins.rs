@@ -1,0 +1,148 @@
+//! The margins part of the verdict: a warning for a loop closer to instability than the
+//! usual guidelines (Ms over its bound, GM under 6 dB, PM under 30°), and "do not flash"
+//! for an unstable linear loop. The figures themselves are [`crate::margins`]'.
+
+use super::Verdict;
+use crate::genome::Channel;
+use crate::margins::{self, PlantResponse};
+use pid_nostd::DualPidConfig;
+use plant_model::AnyPlant;
+
+/// The Ms a result may have before it is a warning (`--max-ms` sets it): 2 is the usual
+/// upper bound (SIMC aims at 1.6–1.7).
+pub const DEFAULT_MAX_MS: f32 = 2.0;
+/// The smallest gain margin, dB, that is not a warning.
+pub const MIN_GM_DB: f32 = 6.0;
+/// The smallest phase margin, degrees, that is not a warning.
+pub const MIN_PM_DEG: f32 = 30.0;
+/// The bound the verdict's `try:` suggests.
+pub const SUGGESTED_MAX_MS: f32 = 1.6;
+
+/// Adds the margins of `config` on `plant` to `verdict`: the `margins` lines, a warning
+/// per poor figure, and a "do not flash" reason per unstable channel. Their warnings go
+/// first: they are what decides whether the gains may be flashed at all.
+pub fn judge(verdict: &mut Verdict, plant: &AnyPlant, config: &DualPidConfig<f32>, max_ms: f32) {
+    let response = match PlantResponse::new(plant) {
+        Ok(r) => r,
+        Err(e) => {
+            verdict.notes.push(format!("no margins: {e}"));
+            return;
+        }
+    };
+    let m = response.margins(config, margins::preset_form(plant));
+    let mut warnings = Vec::new();
+    for (channel, c) in [(Channel::Linear, m.linear), (Channel::Angular, m.angular)] {
+        verdict.robustness.push(c.line(channel));
+        let name = channel.name();
+        if !c.stable {
+            let reason = format!(
+                "the {name} loop is unstable (its linear model about the operating point: gain margin {:.1} dB, phase margin {:.0}°)",
+                c.gm_db, c.pm_deg
+            );
+            warnings.push(reason.clone());
+            verdict.do_not_flash.push(reason);
+            continue;
+        }
+        if c.ms > max_ms {
+            warnings.push(format!(
+                "{name} loop: Ms {:.2} > {max_ms} (the sensitivity peak: disturbances near {:.1} rad/s are amplified {:.2}×, and a plant {:.0} % off can make it unstable)",
+                c.ms,
+                c.crossover_rad_s,
+                c.ms,
+                100.0 / c.ms
+            ));
+        }
+        if c.gm_db < MIN_GM_DB {
+            warnings.push(format!(
+                "{name} loop: gain margin {:.1} dB < {MIN_GM_DB} dB (a loop gain {:.2}× higher oscillates at {:.1} rad/s)",
+                c.gm_db,
+                10f32.powf(c.gm_db / 20.0),
+                c.gm_rad_s
+            ));
+        }
+        if c.pm_deg < MIN_PM_DEG {
+            warnings.push(format!(
+                "{name} loop: phase margin {:.0}° < {MIN_PM_DEG}° (delay margin {:.3} s)",
+                c.pm_deg, c.delay_margin_s
+            ));
+        }
+    }
+    warnings.append(&mut verdict.warnings);
+    verdict.warnings = warnings;
+}
+
+impl Verdict {
+    /// Appends the `verdict: ` line for the run `retune` to [`Verdict::robustness`] and
+    /// returns it.
+    pub fn conclude(&mut self, retune: &str) -> String {
+        let line = self.line(retune);
+        self.robustness.push(line.clone());
+        line
+    }
+
+    /// The verdict's last stdout line: `verdict: ok`, `verdict: doubtful: <first
+    /// warning>; try: <command>` or `verdict: do not flash: <reason>; try: <command>`.
+    /// `retune` is the command line of the run (the `try:` adds `--max-ms 1.6` to it, or
+    /// names the SIMC rule when that is what did better).
+    pub fn line(&self, retune: &str) -> String {
+        let try_command = |first: &str| {
+            if first.starts_with("AE (linear + angular)") && !self.baseline_command.is_empty() {
+                self.baseline_command.clone()
+            } else if retune.contains("--max-ms") {
+                format!("{retune} (with a lower --max-ms)")
+            } else {
+                format!("{retune} --max-ms {SUGGESTED_MAX_MS}")
+            }
+        };
+        if let Some(reason) = self.do_not_flash.first() {
+            return format!(
+                "verdict: do not flash: {reason}; try: {}",
+                try_command(reason)
+            );
+        }
+        match self.warnings.first() {
+            Some(w) => format!("verdict: doubtful: {w}; try: {}", try_command(w)),
+            None => "verdict: ok".to_string(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pid_nostd::Gains;
+    use plant_model::controller_setup::textbook_loop;
+    use plant_model::{Fopdt, FopdtParams};
+
+    fn verdict_of(kp: f32, dead_time_s: f32) -> Verdict {
+        let p = FopdtParams {
+            dead_time_s,
+            ..FopdtParams::default()
+        };
+        let plant = AnyPlant::Fopdt(Fopdt::new(p, p).unwrap_or_else(|e| panic!("{e}")));
+        let loop_ = textbook_loop(Gains::new(kp, 2.0 * kp, 0.0));
+        let config = DualPidConfig {
+            linear: loop_,
+            angular: textbook_loop(Gains::new(1.0, 4.0, 0.0)),
+        };
+        let mut v = Verdict::default();
+        judge(&mut v, &plant, &config, DEFAULT_MAX_MS);
+        v
+    }
+
+    #[test]
+    fn an_unstable_loop_is_do_not_flash_and_a_gentle_one_ok() {
+        let mut v = verdict_of(8.0, 0.1);
+        let line = v.conclude("tuner-host --plant fopdt");
+        assert!(
+            line.starts_with("verdict: do not flash: the linear loop is unstable")
+                && line.ends_with("; try: tuner-host --plant fopdt --max-ms 1.6"),
+            "{line}"
+        );
+        assert!(v.robustness[0].contains(" ms=inf "), "{:?}", v.robustness);
+        assert_eq!(v.robustness.last(), Some(&line));
+        let mut v = verdict_of(1.0, 0.04);
+        assert_eq!(v.conclude("tuner-host"), "verdict: ok", "{:?}", v.warnings);
+        assert!(v.warnings.is_empty() && v.do_not_flash.is_empty());
+    }
+}
