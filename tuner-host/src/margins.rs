@@ -20,6 +20,7 @@
 //! ```
 
 pub mod analysis;
+pub mod bound;
 pub mod complex;
 pub mod controller;
 pub mod husky;

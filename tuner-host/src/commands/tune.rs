@@ -309,6 +309,16 @@ pub fn command_with(
             (stop, own.as_mut())
         }
     };
+    // --max-ms: the same objective, its channels above the bound made infeasible.
+    let mut bounded;
+    let objective: &mut (dyn Objective + Send) = match args.max_ms {
+        Some(max_ms) if max_ms.is_finite() => {
+            bounded = crate::margins::bound::MsBounded::new(objective, &plant, max_ms)
+                .map_err(Failure::new)?;
+            &mut bounded
+        }
+        _ => objective,
+    };
     let mut optimizer = algorithm
         .build_with(ep_settings, SearchBox::default(), &plant, init)
         .map_err(Failure::new)?;

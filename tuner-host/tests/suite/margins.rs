@@ -214,3 +214,54 @@ fn evaluate_prints_margins_lines_after_the_ae_line_for_every_plant() {
         }
     }
 }
+
+/// The `ms=` value of `channel`'s margins line in `evaluate`'s output.
+fn ms_of(text: &str, channel: &str) -> f32 {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&format!("margins channel={channel} ")))
+        .unwrap();
+    let v = line
+        .split(' ')
+        .find_map(|kv| kv.strip_prefix("ms="))
+        .unwrap();
+    v.parse().unwrap()
+}
+
+/// `--max-ms 1.6`: the emitted gains' Ms, recomputed by `evaluate`, is within the bound on
+/// both channels, where the same run without it exceeds 1.6 on one.
+#[test]
+fn a_run_under_max_ms_emits_gains_within_the_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "--plant",
+            "fopdt",
+            "--experiment",
+            "3",
+            "--seed",
+            "1",
+            "--emit",
+            "g.rs",
+            "--out",
+            "out",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        crate::support::cli::tuner_ok(&args, dir.path());
+        let o = crate::support::cli::tuner_ok(&["evaluate", "--gains", "g.rs"], dir.path());
+        let text = String::from_utf8(o.stdout).unwrap();
+        (ms_of(&text, "linear"), ms_of(&text, "angular"))
+    };
+    let free = run(&[]);
+    assert!(free.0.max(free.1) > 1.6, "{free:?}");
+    let bounded = run(&["--max-ms", "1.6"]);
+    assert!(bounded.0 <= 1.6 && bounded.1 <= 1.6, "{bounded:?}");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuner-host"))
+        .args(["--plant", "fopdt", "--max-ms", "0.9"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("\"0.9\""));
+}
