@@ -139,7 +139,7 @@ fn quarters(
 /// The `θ` in `[a, b]` where `f` changes sign (given it does), by bisection.
 fn root(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
     let fa_negative = f(a) < 0.0;
-    for _ in 0..40 {
+    for _ in 0..30 {
         let m = 0.5 * (a + b);
         if (f(m) < 0.0) == fa_negative {
             a = m;
@@ -155,7 +155,7 @@ fn peak(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
     const R: f64 = 0.618_033_988_749_894_9;
     let (mut x1, mut x2) = (b - R * (b - a), a + R * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..40 {
+    for _ in 0..30 {
         if f1 < f2 {
             a = x1;
             (x1, f1) = (x2, f2);

@@ -112,6 +112,13 @@ fn impulse(plant: &Husky, effort: Twist<f32>, linear: bool) -> ChannelModel {
         numerator.push(step - previous);
         previous = step;
     }
+    // The taps after the response has died out (under 10⁻³ of its peak: rounding of the
+    // simulation; the taps are differences of a step response, so dropping them moves
+    // the DC gain by that rounding only) are dropped; every candidate's margins evaluate the rest.
+    let peak = numerator.iter().fold(0.0_f64, |m, h| m.max(h.abs()));
+    while numerator.len() > 2 && numerator.last().is_some_and(|h| h.abs() < 1e-3 * peak) {
+        numerator.pop();
+    }
     ChannelModel {
         numerator,
         denominator: vec![1.0],

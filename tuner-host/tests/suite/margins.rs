@@ -6,6 +6,7 @@ use pid_nostd::{Gains, PidConfig};
 use plant_model::{FopdtParams, MorseLikeParams, SopdtParams};
 use std::collections::HashMap;
 use tuner_host::genome::Channel;
+use tuner_host::margins::husky::TAPS;
 use tuner_host::margins::{ChannelMargins, ChannelModel, LoopForm, PlantResponse};
 
 const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/margins.csv");
@@ -123,18 +124,9 @@ fn the_husky_linearisation_is_complete_and_has_margins() {
     );
     for p in &points {
         for model in [&p.linear, &p.angular] {
-            let peak = model.numerator.iter().fold(0.0_f64, |a, &h| a.max(h.abs()));
-            let tail = model
-                .numerator
-                .iter()
-                .rev()
-                .take(20)
-                .fold(0.0_f64, |a, &h| a.max(h.abs()));
-            assert!(
-                peak > 0.0 && tail < 1e-3 * peak,
-                "{:?}: peak {peak}, tail {tail}",
-                p.setpoint
-            );
+            // Trimmed where it fell under 10⁻³ of its peak: well inside the window.
+            let kept = model.numerator.len();
+            assert!(kept > 3 && kept < TAPS / 2, "{:?}: {kept} taps", p.setpoint);
         }
     }
     let plant = plant_model::AnyPlant::preset("husky").unwrap();
