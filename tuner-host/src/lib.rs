@@ -16,6 +16,8 @@
 //! - [`search`]: the one driver loop and every algorithm behind one
 //!   [`search::Optimizer`] (a new search goes here);
 //! - [`run`]: a search, then its winner re-measured on the paper's train and test routes;
+//! - [`margins`]: gain, phase and delay margins, Ms, Mt and bandwidth of the exact
+//!   discrete loop per channel (and `--max-ms`, tuning under an Ms bound);
 //! - [`verdict`]: what a user should doubt in that winner (SPEC §9): warnings and notes;
 //! - [`outputs`]: the run's files, the emitted gains file, figures and `report.md`, all
 //!   written atomically (a new output file goes here);

@@ -130,8 +130,10 @@ pub fn judge_with(
     baseline_command: &str,
     max_ms: f32,
 ) -> Verdict {
-    let mut verdict = Verdict::default();
-    verdict.baseline_command = baseline_command.to_string();
+    let mut verdict = Verdict {
+        baseline_command: baseline_command.to_string(),
+        ..Verdict::default()
+    };
     let mut oscillations: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
     let mut misses: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
     let mut steps = [0_usize; 2];

@@ -8,7 +8,7 @@
 //! of the settled plant then gets a small effort step on one channel (the other
 //! channel's effort held), and the difference of its measured output from an unpulsed
 //! copy's, divided by the pulse, is that channel's impulse response (taken as the
-//! differences of a step response: see [`impulse`]) from effort to
+//! differences of a step response, see `impulse`) from effort to
 //! measurement: delay line and encoder averaging included. Its first [`TAPS`] samples
 //! are the plant as a polynomial in `z⁻¹` (an FIR model). The simulated encoder is given
 //! 10⁸ counts per metre and no noise, so that counts do not hide a small signal.

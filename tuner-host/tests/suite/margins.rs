@@ -25,12 +25,11 @@ fn margins_of(row: &HashMap<String, String>) -> ChannelMargins {
             time_constant2_s: f("tau2_s"),
             dead_time_s: f("dead_time"),
         }),
-        "morse" => ChannelModel::morse_like(&MorseLikeParams {
+        _ => ChannelModel::morse_like(&MorseLikeParams {
             lag_time_constant_s: f("tau1_s"),
             extra_delay_samples: f("dead_time") as u8,
             ..MorseLikeParams::default()
         }),
-        other => panic!("unknown plant {other}"),
     };
     let mut config = PidConfig::new(Gains::new(f("kp"), f("ki"), f("kd")), 0.02, -10.0, 10.0);
     config.derivative_filter_s = f("filter_s");
