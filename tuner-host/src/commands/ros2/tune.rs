@@ -285,6 +285,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         plot: args.plot,
         quiet: args.quiet,
         strict: args.strict,
+        // `ros2 tune --max-ms` is not wired yet: no bound (the verdict's default Ms 2).
+        max_ms: None,
     };
     let started = Instant::now();
     let outcome = offline::command_with(
