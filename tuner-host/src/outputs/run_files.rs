@@ -72,6 +72,7 @@ pub fn gains_file(
         ae_live: None,
         warnings: verdict.warnings.clone(),
         notes: verdict.notes.clone(),
+        robustness: verdict.robustness.clone(),
     }
 }
 

@@ -265,6 +265,7 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
         ae_live: super::parse::live_lines(text)?,
         warnings: header_lines(text, "// warning: "),
         notes: header_lines(text, "// note: "),
+        robustness: super::parse::robustness_lines(text),
     };
     exactly(text, &render_c(&file), file)
 }

@@ -135,6 +135,9 @@ pub(super) fn comment_header(file: &GainsFile) -> String {
             );
         }
     }
+    for line in &file.robustness {
+        let _ = writeln!(out, "// {}", one_line(line));
+    }
     for warning in &file.warnings {
         let _ = writeln!(out, "// warning: {}", one_line(warning));
     }

@@ -1,0 +1,258 @@
+//! The margins against python-control (`scripts/margins_check.py` wrote the fixtures):
+//! the same loops, built independently, must agree within GM and Ms 1 %, PM 0.5°, delay
+//! margin 2 %.
+
+use pid_nostd::{Gains, PidConfig};
+use plant_model::{FopdtParams, MorseLikeParams, SopdtParams};
+use std::collections::HashMap;
+use tuner_host::genome::Channel;
+use tuner_host::margins::husky::TAPS;
+use tuner_host::margins::{ChannelMargins, ChannelModel, LoopForm, PlantResponse};
+
+const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/margins.csv");
+
+fn margins_of(row: &HashMap<String, String>) -> ChannelMargins {
+    let f = |k: &str| row[k].parse::<f32>().unwrap();
+    let model = match row["plant"].as_str() {
+        "fopdt" => ChannelModel::fopdt(&FopdtParams {
+            gain: f("gain"),
+            time_constant_s: f("tau1_s"),
+            dead_time_s: f("dead_time"),
+        }),
+        "sopdt" => ChannelModel::sopdt(&SopdtParams {
+            gain: f("gain"),
+            time_constant_s: f("tau1_s"),
+            time_constant2_s: f("tau2_s"),
+            dead_time_s: f("dead_time"),
+        }),
+        _ => ChannelModel::morse_like(&MorseLikeParams {
+            lag_time_constant_s: f("tau1_s"),
+            extra_delay_samples: f("dead_time") as u8,
+            ..MorseLikeParams::default()
+        }),
+    };
+    let mut config = PidConfig::new(Gains::new(f("kp"), f("ki"), f("kd")), 0.02, -10.0, 10.0);
+    config.derivative_filter_s = f("filter_s");
+    let form = match row["form"].as_str() {
+        "effort" => LoopForm::Effort,
+        _ => LoopForm::Velocity,
+    };
+    PlantResponse::from_models(vec![model.clone()], vec![model]).channel_margins(
+        Channel::Linear,
+        &config,
+        form,
+    )
+}
+
+fn within(name: &str, case: &str, got: f32, want: f64, ok: impl Fn(f64, f64) -> bool) {
+    let got = f64::from(got);
+    let agree = (got.is_infinite() && want.is_infinite()) || ok(got, want);
+    assert!(agree, "{case}: {name} = {got}, python-control {want}");
+}
+
+#[test]
+fn margins_fixtures_agree_with_python_control() {
+    let mut reader = csv::Reader::from_path(FIXTURES).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let mut cases = 0;
+    let mut unstable = 0;
+    for record in reader.records() {
+        let record = record.unwrap();
+        let row: HashMap<String, String> = header
+            .iter()
+            .zip(record.iter())
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let case = row["case"].clone();
+        let want = |k: &str| row[k].parse::<f64>().unwrap();
+        let m = margins_of(&row);
+        assert_eq!(m.stable, want("stable") == 1.0, "{case}: stability");
+        let relative = |tolerance: f64| move |g: f64, w: f64| ((g - w) / w).abs() <= tolerance;
+        // 1 % on the gain margin as a factor: 20·log10(1.01) dB.
+        within("gm_db", &case, m.gm_db, want("gm_db"), |g, w| {
+            (g - w).abs() <= 20.0 * 1.01_f64.log10()
+        });
+        within("pm_deg", &case, m.pm_deg, want("pm_deg"), |g, w| {
+            (g - w).abs() <= 0.5
+        });
+        within("ms", &case, m.ms, want("ms"), relative(0.01));
+        within("mt", &case, m.mt, want("mt"), relative(0.01));
+        within(
+            "delay_margin_s",
+            &case,
+            m.delay_margin_s,
+            want("delay_margin_s"),
+            |g, w| (g - w).abs() <= 0.02 * w.abs(),
+        );
+        within(
+            "crossover_rad_s",
+            &case,
+            m.crossover_rad_s,
+            want("crossover_rad_s"),
+            relative(0.01),
+        );
+        within(
+            "gm_rad_s",
+            &case,
+            m.gm_rad_s,
+            want("gm_rad_s"),
+            relative(0.01),
+        );
+        cases += 1;
+        unstable += usize::from(!m.stable);
+    }
+    assert!(
+        cases >= 6 && unstable >= 1,
+        "{cases} cases, {unstable} unstable"
+    );
+}
+
+/// The Husky's pulse responses have died out within the taps kept (so its FIR model is
+/// the plant), and its margins exist for gains near those it is tuned to.
+#[test]
+fn the_husky_linearisation_is_complete_and_has_margins() {
+    let points =
+        tuner_host::margins::husky::linearise(&plant_model::HuskyParams::default()).unwrap();
+    // Train's -0.3 and 0.3, test's 0.1; the test route's 0.7 m/s with 0.7 rad/s needs a
+    // side's effort past its limit.
+    assert_eq!(
+        points.len(),
+        3,
+        "{:?}",
+        points.iter().map(|p| p.setpoint).collect::<Vec<_>>()
+    );
+    for p in &points {
+        for model in [&p.linear, &p.angular] {
+            // Trimmed where it fell under 10⁻³ of its peak: well inside the window.
+            let kept = model.numerator.len();
+            assert!(kept > 3 && kept < TAPS / 2, "{:?}: {kept} taps", p.setpoint);
+        }
+    }
+    let plant = plant_model::AnyPlant::preset("husky").unwrap();
+    let config = plant_model::controller_setup::husky_loop(Gains::new(1.0, 2.0, 0.0));
+    let m = PlantResponse::new(&plant).unwrap().channel_margins(
+        Channel::Linear,
+        &config,
+        LoopForm::Effort,
+    );
+    assert!(
+        m.stable && m.ms > 1.0 && m.ms < 3.0 && m.gm_db > 0.0 && m.pm_deg > 0.0,
+        "{m:?}"
+    );
+}
+
+/// `evaluate` prints both margins lines right after its AE line, for every preset, with
+/// the fields in the documented order.
+#[test]
+fn evaluate_prints_margins_lines_after_the_ae_line_for_every_plant() {
+    for plant in ["husky", "morse-like", "fopdt", "sopdt"] {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path();
+        crate::support::cli::tuner_ok(
+            &[
+                "--experiment",
+                "2",
+                "--generations",
+                "2",
+                "--population",
+                "4",
+                "--plant",
+                plant,
+                "--out",
+                "out",
+                "--emit",
+                "gains.rs",
+                "--quiet",
+            ],
+            path,
+        );
+        let o = crate::support::cli::tuner_ok(&["evaluate", "--gains", "gains.rs"], path);
+        let text = String::from_utf8(o.stdout).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(
+            lines[0].starts_with("route=train ae_linear="),
+            "{plant}: {text}"
+        );
+        for (line, channel) in lines[1..3].iter().zip(["linear", "angular"]) {
+            let keys: Vec<&str> = line
+                .split(' ')
+                .skip(1)
+                .map(|kv| kv.split('=').next().unwrap())
+                .collect();
+            assert!(
+                line.starts_with(&format!("margins channel={channel} ")),
+                "{plant}: {line}"
+            );
+            assert_eq!(
+                keys,
+                [
+                    "channel",
+                    "gm_db",
+                    "gm_rad_s",
+                    "pm_deg",
+                    "crossover_rad_s",
+                    "ms",
+                    "mt",
+                    "delay_margin_s",
+                    "bandwidth_rad_s"
+                ],
+                "{plant}: {line}"
+            );
+            for kv in line.split(' ').skip(2) {
+                let v = kv.split('=').nth(1).unwrap();
+                assert!(v == "inf" || v.parse::<f32>().is_ok(), "{plant}: {line}");
+            }
+        }
+    }
+}
+
+/// The `ms=` value of `channel`'s margins line in `evaluate`'s output.
+fn ms_of(text: &str, channel: &str) -> f32 {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&format!("margins channel={channel} ")))
+        .unwrap();
+    let v = line
+        .split(' ')
+        .find_map(|kv| kv.strip_prefix("ms="))
+        .unwrap();
+    v.parse().unwrap()
+}
+
+/// `--max-ms 1.6`: the emitted gains' Ms, recomputed by `evaluate`, is within the bound on
+/// both channels, where the same run without it exceeds 1.6 on one.
+#[test]
+fn a_run_under_max_ms_emits_gains_within_the_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "--plant",
+            "fopdt",
+            "--experiment",
+            "3",
+            "--seed",
+            "1",
+            "--emit",
+            "g.rs",
+            "--out",
+            "out",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        crate::support::cli::tuner_ok(&args, dir.path());
+        let o = crate::support::cli::tuner_ok(&["evaluate", "--gains", "g.rs"], dir.path());
+        let text = String::from_utf8(o.stdout).unwrap();
+        (ms_of(&text, "linear"), ms_of(&text, "angular"))
+    };
+    let free = run(&[]);
+    assert!(free.0.max(free.1) > 1.6, "{free:?}");
+    let bounded = run(&["--max-ms", "1.6"]);
+    assert!(bounded.0 <= 1.6 && bounded.1 <= 1.6, "{bounded:?}");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuner-host"))
+        .args(["--plant", "fopdt", "--max-ms", "0.9"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("\"0.9\""));
+}
