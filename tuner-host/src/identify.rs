@@ -9,6 +9,7 @@
 //! - this module: [`identify`], the held-out `fit_percent`, the printed lines and the
 //!   `PLANT.toml` text.
 
+pub mod controller_section;
 pub mod csv_log;
 pub mod husky_fit;
 pub mod linear_fit;

@@ -6,7 +6,8 @@
 
 use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
-use crate::identify::log::{Log, Topics};
+use crate::identify::controller_section::{controller_section, CommandForm};
+use crate::identify::log::{is_bag, Log, Topics};
 use crate::identify::{self, ModelKind};
 use crate::outputs::atomic::{probe_writable_file, write_text, Durability};
 use crate::outputs::plot;
@@ -34,6 +35,12 @@ pub struct IdentifyArgs {
     /// channels, the held-out part shaded.
     #[arg(long)]
     pub plot: bool,
+    /// What the log's command is: `effort` (motor effort, duty, voltage: the PID output
+    /// is the command) or `velocity` (m/s and rad/s, `cmd_vel`: the PID output is added to
+    /// it). Written into the `[controller]` section. Required for a CSV; a bag's `cmd_vel`
+    /// is `velocity` unless this says otherwise.
+    #[arg(long, value_enum, value_name = "FORM")]
+    pub command: Option<CommandForm>,
     /// Bag topic of the commands (`geometry_msgs/msg/Twist` or `TwistStamped`).
     #[arg(long, value_name = "TOPIC", default_value = "/cmd_vel")]
     pub command_topic: String,
@@ -53,6 +60,16 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
             args.validation
         )));
     }
+    let form = match (args.command, is_bag(&args.log)) {
+        (Some(form), _) => form,
+        (None, true) => CommandForm::Velocity,
+        (None, false) => {
+            return Err(Failure::usage(format!(
+                "--log {}: a CSV log needs --command effort|velocity (is its command column motor effort, or a velocity command in m/s and rad/s?)",
+                identify::one_line(args.log.display().to_string())
+            )))
+        }
+    };
     probe_writable_file(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
     let figure = args
         .out
@@ -86,7 +103,11 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
     write_text(
         &args.out,
         Durability::Synced,
-        &format!("{header}{}", id.toml),
+        &format!(
+            "{header}{}{}",
+            id.toml,
+            controller_section(form, command_range(&log))
+        ),
     )
     .map_err(Failure::new)?;
     if let Some(svg) = svg {
@@ -99,4 +120,10 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         args.out.display()
     ))?;
     Ok(0)
+}
+
+/// The largest |command| on each channel: the range the robot was seen to take.
+fn command_range(log: &Log) -> pid_nostd::Twist<f64> {
+    let largest = |u: &[f64]| u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    pid_nostd::Twist::new(largest(&log.linear.command), largest(&log.angular.command))
 }

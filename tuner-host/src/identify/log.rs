@@ -65,6 +65,12 @@ pub struct RawLog {
     pub measurements: Vec<Timed>,
 }
 
+/// `true` for a ROS 2 bag (`.mcap`), read by [`mcap_log`]; anything else is a CSV.
+pub fn is_bag(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+}
+
 impl Log {
     /// Reads `path` (`.mcap`: a ROS 2 bag on `topics`; anything else: CSV), resamples it
     /// onto the 50 Hz grid and checks it: at least [`MIN_DURATION_S`] of samples, and a
@@ -73,10 +79,7 @@ impl Log {
     /// # Errors
     /// One line naming the file and the problem (SPEC §7's list).
     pub fn read(path: &Path, topics: &Topics) -> Result<Log, IdentifyError> {
-        let is_mcap = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
-        let raw = if is_mcap {
+        let raw = if is_bag(path) {
             mcap_log::read(path, topics)?
         } else {
             csv_log::read(path)?

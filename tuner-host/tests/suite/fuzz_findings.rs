@@ -13,7 +13,14 @@ fn refused_in_one_line(fixture: &str) {
         .join(fixture);
     let dir = tempfile::tempdir().unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_tuner-host"))
-        .args(["identify", "--out", "plant.toml", "--log"])
+        .args([
+            "identify",
+            "--command",
+            "effort",
+            "--out",
+            "plant.toml",
+            "--log",
+        ])
         .arg(&bag)
         .current_dir(dir.path())
         .output()

@@ -49,9 +49,18 @@ fn gains_tuned_on_an_identified_plant_reproduce_their_ae_lines_without_the_toml(
     let measured = logs::run_open_loop(&mut robot, &commands);
     logs::write_csv(&dir.path().join("robot.csv"), &commands, &measured);
     tuner(
-        &["identify", "--log", "robot.csv", "--out", "plant.toml"],
+        &[
+            "identify",
+            "--command",
+            "effort",
+            "--log",
+            "robot.csv",
+            "--out",
+            "plant.toml",
+        ],
         dir.path(),
     );
+    crate::support::cli::strip_controller(&dir.path().join("plant.toml"));
     for gains in ["gains.rs", "gains.h"] {
         tuner(
             &[

@@ -79,6 +79,8 @@ fn identified_gains_do_as_well(case: &str, preset: &str, model: &str, dir: &Path
     let id = tuner(
         &[
             "identify",
+            "--command",
+            "effort",
             "--log",
             "log.csv",
             "--model",
@@ -88,6 +90,7 @@ fn identified_gains_do_as_well(case: &str, preset: &str, model: &str, dir: &Path
         ],
         dir,
     );
+    crate::support::cli::strip_controller(&dir.join("identified.toml"));
     let fits: Vec<&str> = id
         .lines()
         .flat_map(|l| l.split(' '))

@@ -23,6 +23,7 @@ mod identify_bad_logs;
 mod identify_bag;
 mod identify_cli;
 mod identify_consistency;
+mod identify_controller;
 mod identify_emit;
 mod identify_for_control;
 mod identify_husky;

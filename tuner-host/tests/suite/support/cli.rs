@@ -18,3 +18,16 @@ pub fn tuner_ok(args: &[&str], dir: &Path) -> Output {
     );
     o
 }
+
+/// Cuts the `[controller]` section `identify` writes at the end of a `PLANT.toml`, so the
+/// file loads with `--plant-config` on a branch whose presets do not parse that section
+/// yet. LEAD: once `[controller]` parses, delete this and its calls (grep
+/// `strip_controller`), so the tests load the file as written.
+pub fn strip_controller(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let cut = text
+        .find("\n# How the controller meets this robot")
+        .or_else(|| text.find("\n[controller]"))
+        .unwrap_or(text.len());
+    std::fs::write(path, &text[..cut + 1.min(text.len() - cut)]).unwrap();
+}
