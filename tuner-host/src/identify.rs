@@ -11,6 +11,7 @@
 
 pub mod controller_section;
 pub mod csv_log;
+pub mod gates;
 pub mod husky_fit;
 pub mod linear_fit;
 pub mod linear_model;
@@ -19,6 +20,7 @@ pub mod mcap_log;
 pub mod messages;
 pub mod resample;
 pub mod solve;
+pub mod timeline;
 
 use linear_model::LinearModel;
 use log::{Log, SAMPLE_TIME_S};
@@ -100,6 +102,17 @@ impl ModelKind {
     }
 }
 
+/// How [`identify_with`] identifies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// The model structure.
+    pub model: ModelKind,
+    /// Fraction of the log held out at its end.
+    pub validation: f64,
+    /// The held-out `fit_percent` under which a channel is refused.
+    pub min_fit: f64,
+}
+
 /// What [`identify`] found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Identification {
@@ -108,30 +121,74 @@ pub struct Identification {
     /// The identified plant, as the preset `model.name()` with the parameters of
     /// [`Identification::toml`].
     pub plant: AnyPlant,
-    /// The linear models per channel in f64 (`fopdt`/`sopdt` only), input offset 0 as
-    /// the presets have.
+    /// The linear models per channel in f64 (`fopdt`/`sopdt` only), with the log's input
+    /// offset (which the presets do not hold).
     pub channels: Option<Twist<LinearModel>>,
-    /// `fit_percent` of the plant's simulation on the held-out part, per channel.
+    /// One standard deviation of each parameter of [`Identification::channels`].
+    pub std: Option<Twist<LinearModel>>,
+    /// The measurement noise's std, from the residual, per channel.
+    pub noise_std: Twist<f64>,
+    /// `fit_percent` of the model's simulation on the held-out part, per channel.
     pub fit_percent: Twist<f64>,
     /// First held-out sample.
     pub split: usize,
-    /// The plant's simulated output over the whole log (for the plot).
+    /// The model's simulated output over the whole log on the grid (for the plot).
     pub simulated: Vec<Twist<f32>>,
     /// The `PLANT.toml` text that `--plant <model> --plant-config` reads back.
     pub toml: String,
     /// What a user should doubt, each one line (printed as `warning: ...`).
     pub warnings: Vec<String>,
+    /// Why the result should not be used, each one line: `identify` exits 1 and writes
+    /// nothing unless `--force`.
+    pub refusals: Vec<String>,
+    /// The median spacing of the measurements, s.
+    pub period_s: f64,
+    /// The stretches without gaps the log was fit as.
+    pub segments: usize,
 }
 
-/// Fits `model` to the first `1 − validation` of `log` and scores it on the rest.
+/// What one model structure's fit gives [`identify_with`].
+struct Found {
+    plant: AnyPlant,
+    channels: Option<Twist<LinearModel>>,
+    std: Option<Twist<LinearModel>>,
+    noise_std: Twist<f64>,
+    fit_percent: Twist<f64>,
+    simulated: Vec<Twist<f32>>,
+    toml: String,
+    warnings: Vec<String>,
+    refusals: Vec<String>,
+}
+
+/// Fits `model` to the first `1 − validation` of `log` and scores it on the rest, with
+/// the default `--min-fit`.
 ///
 /// # Errors
-/// `validation` outside `(0, 1)`, or parameters the preset refuses (a fit that ran off).
+/// As [`identify_with`].
 pub fn identify(
     log: &Log,
     model: ModelKind,
     validation: f64,
 ) -> Result<Identification, IdentifyError> {
+    identify_with(
+        log,
+        &Options {
+            model,
+            validation,
+            min_fit: gates::DEFAULT_MIN_FIT,
+        },
+    )
+}
+
+/// Fits `options.model` to the first `1 − validation` of `log` and scores it on the
+/// rest; what makes the result untrustworthy is in `refusals`, what makes it doubtful in
+/// `warnings`.
+///
+/// # Errors
+/// `validation` outside `(0, 1)`, a part of the log without any command change, a
+/// held-out measurement that does not vary, or parameters the preset refuses.
+pub fn identify_with(log: &Log, options: &Options) -> Result<Identification, IdentifyError> {
+    let validation = options.validation;
     if !(validation > 0.0 && validation < 1.0) {
         return Err(IdentifyError::new(format!(
             "--validation {validation}: must be between 0 and 1 (exclusive)"
@@ -139,60 +196,265 @@ pub fn identify(
     }
     let split = log.split(validation);
     log.check_parts(split, validation)?;
+    let line = timeline::timeline(&log.raw);
+    let mut found = match options.model {
+        ModelKind::Fopdt | ModelKind::Sopdt => {
+            linear_identification(log, &line, split, options.model)?
+        }
+        ModelKind::Husky => husky_identification(log, &line, split)?,
+    };
+    for (name, fit) in [
+        ("linear", found.fit_percent.linear),
+        ("angular", found.fit_percent.angular),
+    ] {
+        if fit < options.min_fit {
+            found.refusals.push(format!(
+                "channel={name}: fit_percent {fit:.2} on the held-out part is below --min-fit {}: the model does not reproduce the log",
+                options.min_fit
+            ));
+        }
+    }
+    found.warnings.extend(timing_warnings(&line));
+    Ok(Identification {
+        model: options.model,
+        plant: found.plant,
+        channels: found.channels,
+        std: found.std,
+        noise_std: found.noise_std,
+        fit_percent: found.fit_percent,
+        split,
+        simulated: found.simulated,
+        toml: found.toml,
+        warnings: found.warnings,
+        refusals: found.refusals,
+        period_s: line.period_s,
+        segments: line.segments.linear.len(),
+    })
+}
+
+/// Gaps (fit as separate segments) and a log slower than the controller.
+fn timing_warnings(line: &timeline::Timeline) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(&(from, to)) = line.gaps.first() {
+        out.push(format!(
+            "{} gap(s) in the log (rows missing, the first from t = {from} to {to} s): fit as {} separate segments, each from its own level, not interpolated across",
+            line.gaps.len(),
+            line.segments.linear.len()
+        ));
+    }
+    if line.period_s > 1.05 * SAMPLE_TIME_S {
+        out.push(format!(
+            "the measurements are {:.1} ms apart ({:.1} Hz), slower than the controller's {:.0} Hz: resampling cannot invent what was not measured; log at {:.0} Hz or faster",
+            1e3 * line.period_s,
+            1.0 / line.period_s,
+            1.0 / SAMPLE_TIME_S,
+            1.0 / SAMPLE_TIME_S
+        ));
+    }
+    out
+}
+
+/// `fopdt` or `sopdt` on the log at its own times, with the gates of each channel.
+fn linear_identification(
+    log: &Log,
+    line: &timeline::Timeline,
+    split: usize,
+    model: ModelKind,
+) -> Result<Found, IdentifyError> {
+    let t_split = log.t_s.get(split).copied().unwrap_or(0.0);
+    let second = model == ModelKind::Sopdt;
+    let segments = &line.segments;
+    let fits = Twist::new(
+        linear_fit::fit_channel(&log.linear, split, &segments.linear, t_split, second),
+        linear_fit::fit_channel(&log.angular, split, &segments.angular, t_split, second),
+    );
+    let (mut warnings, mut refusals) = (Vec::new(), Vec::new());
+    let mut fit_percent = Twist::new(0.0, 0.0);
+    let mut simulated = Twist::new(Vec::new(), Vec::new());
+    for (linear, name, fit, segs) in [
+        (true, "linear", &fits.linear, &segments.linear),
+        (false, "angular", &fits.angular, &segments.angular),
+    ] {
+        let noise = gates::noise_level(fit, segs);
+        let percent = linear_fit::held_out_fit(&fit.model, segs, t_split).ok_or_else(|| {
+            IdentifyError::new(format!(
+                "measured_{name} does not vary in the held-out part: fit_percent (normalised by its variation) is undefined; hold out a part where the robot moves (--validation)"
+            ))
+        })?;
+        refusals.extend(gates::excitation(
+            name,
+            &gates::changes(segs),
+            Some(fit.model.gain),
+            noise,
+            t_split,
+        ));
+        refusals.extend(
+            fit.at_bound
+                .iter()
+                .map(|b| format!("channel={name}: {b}: the log does not pin it")),
+        );
+        warnings.extend(gates::rest(name, segs, noise));
+        warnings.extend(offset_warning(
+            name,
+            fit.model.input_offset,
+            &log.raw_channel(linear),
+        ));
+        warnings.extend(gates::saturation(name, fit, segs, noise));
+        let grid = timeline::grid_series(log, linear);
+        let (mut sim, mut scratch) = (Vec::new(), Vec::new());
+        fit.model
+            .response_from_best_level(&grid, &mut sim, &mut scratch);
+        let residual: Vec<f64> = sim.iter().zip(&grid.y).map(|(s, y)| y - s).collect();
+        let command = if linear {
+            &log.linear.command
+        } else {
+            &log.angular.command
+        };
+        warnings.extend(gates::closed_loop(name, &residual, command));
+        if linear {
+            fit_percent.linear = percent;
+            simulated.linear = sim;
+        } else {
+            fit_percent.angular = percent;
+            simulated.angular = sim;
+        }
+    }
     let refused = |e: plant_model::PlantError| {
         IdentifyError::new(format!(
             "the fitted {} model is not a valid preset: {e}",
             model.name()
         ))
     };
-    let mut warnings = Vec::new();
-    let (plant, channels, toml) = match model {
-        ModelKind::Fopdt | ModelKind::Sopdt => {
-            let second = model == ModelKind::Sopdt;
-            let found = Twist::new(
-                linear_fit::fit_channel(&log.linear, split, second),
-                linear_fit::fit_channel(&log.angular, split, second),
-            );
-            for (name, f, channel) in [
-                ("linear", &found.linear, &log.linear),
-                ("angular", &found.angular, &log.angular),
-            ] {
-                if let Some(w) = offset_warning(name, model, f.free_offset, &channel.command) {
-                    warnings.push(w);
-                }
-            }
-            let fit = Twist::new(found.linear.model, found.angular.model);
-            let (plant, toml) = if second {
-                let p = Twist::new(sopdt_params(&fit.linear), sopdt_params(&fit.angular));
-                let plant = Sopdt::new(p.linear, p.angular).map_err(refused)?;
-                (AnyPlant::Sopdt(plant), pair_toml(&p)?)
-            } else {
-                let p = Twist::new(fopdt_params(&fit.linear), fopdt_params(&fit.angular));
-                let plant = Fopdt::new(p.linear, p.angular).map_err(refused)?;
-                (AnyPlant::Fopdt(plant), pair_toml(&p)?)
-            };
-            (plant, Some(fit), toml)
-        }
-        ModelKind::Husky => {
-            let fit = husky_fit::fit_husky(log, split, &HuskyParams::default());
-            let plant = plant_model::Husky::new(fit.params).map_err(refused)?;
-            (AnyPlant::Husky(plant), None, to_toml(&fit.params)?)
-        }
+    let fit = Twist::new(fits.linear.model, fits.angular.model);
+    let std = Twist::new(fits.linear.std, fits.angular.std);
+    let (plant, toml) = if second {
+        let p = Twist::new(sopdt_params(&fit.linear), sopdt_params(&fit.angular));
+        let plant = Sopdt::new(p.linear, p.angular).map_err(refused)?;
+        (AnyPlant::Sopdt(plant), pair_toml(&p)?)
+    } else {
+        let p = Twist::new(fopdt_params(&fit.linear), fopdt_params(&fit.angular));
+        let plant = Fopdt::new(p.linear, p.angular).map_err(refused)?;
+        (AnyPlant::Fopdt(plant), pair_toml(&p)?)
     };
-    warnings.extend(rest_warning(log));
-    let mut simulated_plant = plant;
+    let noise_std = Twist::new(fits.linear.noise_std, fits.angular.noise_std);
+    Ok(Found {
+        plant,
+        channels: Some(fit),
+        std: Some(std),
+        noise_std,
+        fit_percent,
+        simulated: simulated
+            .linear
+            .iter()
+            .zip(&simulated.angular)
+            .map(|(&l, &a)| Twist::new(l as f32, a as f32))
+            .collect(),
+        toml: format!("{}{toml}", interval_comment(&fit, &std, &noise_std)),
+        warnings,
+        refusals,
+    })
+}
+
+/// The `husky` grey box on the grid, from rest; its factors at their bounds refused.
+fn husky_identification(
+    log: &Log,
+    line: &timeline::Timeline,
+    split: usize,
+) -> Result<Found, IdentifyError> {
+    let t_split = log.t_s.get(split).copied().unwrap_or(0.0);
+    let base = HuskyParams::default();
+    let fit = husky_fit::fit_husky(log, split, &base);
+    let plant = plant_model::Husky::new(fit.params).map_err(|e| {
+        IdentifyError::new(format!("the fitted husky model is not a valid preset: {e}"))
+    })?;
+    let mut simulated_plant = AnyPlant::Husky(plant);
     let simulated = simulate(&mut simulated_plant, log);
     let fit_percent = fit_percent(&simulated, log, split)?;
-    Ok(Identification {
-        model,
-        plant,
-        channels,
+    let mut refusals: Vec<String> = [
+        ("linear", &line.segments.linear),
+        ("angular", &line.segments.angular),
+    ]
+    .into_iter()
+    .filter_map(|(name, segs)| gates::excitation(name, &gates::changes(segs), None, 0.0, t_split))
+    .collect();
+    refusals.extend(husky_fit::at_bound(&fit.params, &base));
+    let residual_std = |measured: &[f64], pick: fn(&Twist<f32>) -> f32| {
+        let n = split.max(1) as f64;
+        (measured
+            .iter()
+            .zip(&simulated)
+            .take(split)
+            .map(|(y, s)| (y - f64::from(pick(s))).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt()
+    };
+    let noise_std = Twist::new(
+        residual_std(&log.linear.measured, |s| s.linear),
+        residual_std(&log.angular.measured, |s| s.angular),
+    );
+    let mut warnings = Vec::new();
+    for (name, segs, noise) in [
+        ("linear", &line.segments.linear, noise_std.linear),
+        ("angular", &line.segments.angular, noise_std.angular),
+    ] {
+        let floor = segs
+            .iter()
+            .flat_map(|s| &s.y)
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+            * 1e-4;
+        warnings.extend(gates::rest(name, segs, noise.max(floor)));
+    }
+    Ok(Found {
+        plant: AnyPlant::Husky(plant),
+        channels: None,
+        std: None,
+        noise_std,
         fit_percent,
-        split,
         simulated,
-        toml,
+        toml: to_toml(&fit.params)?,
         warnings,
+        refusals,
     })
+}
+
+/// The ±2σ intervals and the noise as `PLANT.toml` comments.
+fn interval_comment(
+    fit: &Twist<LinearModel>,
+    std: &Twist<LinearModel>,
+    noise: &Twist<f64>,
+) -> String {
+    let mut out =
+        String::from("# ±2σ intervals (Jacobian and residual variance, for white noise):\n");
+    for (name, m, s, n) in [
+        ("linear", &fit.linear, &std.linear, noise.linear),
+        ("angular", &fit.angular, &std.angular, noise.angular),
+    ] {
+        let _ = write!(
+            out,
+            "#   {name}: gain {:.5} ± {:.5}, time_constant_s {:.5} ± {:.5}",
+            m.gain,
+            2.0 * s.gain,
+            m.time_constant_s,
+            2.0 * s.time_constant_s
+        );
+        if m.time_constant2_s > 0.0 {
+            let _ = write!(
+                out,
+                ", time_constant2_s {:.5} ± {:.5}",
+                m.time_constant2_s,
+                2.0 * s.time_constant2_s
+            );
+        }
+        let _ = writeln!(
+            out,
+            ", dead_time_s {:.5} ± {:.5}; noise std {n:.3e}; the log's input offset {:.5}",
+            m.dead_time_samples * SAMPLE_TIME_S,
+            2.0 * s.dead_time_samples * SAMPLE_TIME_S,
+            m.input_offset
+        );
+    }
+    out
 }
 
 fn fopdt_params(m: &LinearModel) -> FopdtParams {
@@ -212,10 +474,10 @@ fn sopdt_params(m: &LinearModel) -> SopdtParams {
     }
 }
 
-/// The presets have no input offset, so the written model is refit without one; a free
-/// fit's offset over 2 % of the command range is said (the robot has a bias the preset
-/// cannot hold).
-fn offset_warning(channel: &str, model: ModelKind, offset: f64, command: &[f64]) -> Option<String> {
+/// The log's input offset, said when over 2 % of the command range: the robot rests at
+/// a command other than 0 (a driver's bias); the preset has none, and the tuner's
+/// integrator removes one.
+fn offset_warning(channel: &str, offset: f64, command: &[f64]) -> Option<String> {
     let (lo, hi) = command
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
@@ -224,29 +486,10 @@ fn offset_warning(channel: &str, model: ModelKind, offset: f64, command: &[f64])
     let range = hi - lo;
     (offset.abs() > 0.02 * range).then(|| {
         format!(
-            "channel={channel}: a fit with an input offset finds {offset:.4} (the output rests at command {:.4}); the {} preset has none, so the parameters printed and written are refit without it",
-            -offset,
-            model.name()
+            "channel={channel}: the log has an input offset of {offset:.4} (the output rests at command {:.4}); it is the log's, not written: the preset has none and the controller's integrator removes one",
+            -offset
         )
     })
-}
-
-/// The presets start at rest; a log that starts moving (a first measurement over 2 % of
-/// the channel's measured range from 0) is fit with a start-up transient that the robot
-/// did not have.
-fn rest_warning(log: &Log) -> Vec<String> {
-    [("linear", &log.linear), ("angular", &log.angular)]
-        .into_iter()
-        .filter_map(|(name, c)| {
-            let first = c.measured.first().copied().unwrap_or(0.0);
-            let range = c.measured.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            (first.abs() > 0.02 * range).then(|| {
-                format!(
-                    "channel={name}: the log does not start at rest (measured_{name} = {first} at its first sample); the model starts at rest, so its first samples are a transient the robot did not have: start the log at rest"
-                )
-            })
-        })
-        .collect()
 }
 
 /// `plant` from rest under the log's commands: `out[k]` as the log's `measured[k]`.
@@ -352,6 +595,49 @@ pub fn lines(id: &Identification) -> String {
         }
         AnyPlant::MorseLike(_) => {}
     }
+    out
+}
+
+/// The lines `identify` prints after `plant=... config=...`: the ±2σ intervals and the
+/// noise per channel (`fopdt`/`sopdt`), then the measurement rate seen.
+pub fn details(id: &Identification) -> String {
+    let mut out = String::new();
+    if let (Some(fit), Some(std)) = (&id.channels, &id.std) {
+        for (name, m, s, n) in [
+            ("linear", &fit.linear, &std.linear, id.noise_std.linear),
+            ("angular", &fit.angular, &std.angular, id.noise_std.angular),
+        ] {
+            let _ = write!(
+                out,
+                "interval channel={name} gain_2sigma={:.6} time_constant_s_2sigma={:.6}",
+                2.0 * s.gain,
+                2.0 * s.time_constant_s
+            );
+            if id.model == ModelKind::Sopdt {
+                let _ = write!(
+                    out,
+                    " time_constant2_s_2sigma={:.6}",
+                    2.0 * s.time_constant2_s
+                );
+            }
+            let _ = writeln!(
+                out,
+                " dead_time_s_2sigma={:.6} noise_std={n:.6} input_offset={:.6}",
+                2.0 * s.dead_time_samples * SAMPLE_TIME_S,
+                m.input_offset
+            );
+        }
+    }
+    let rate = if id.period_s > 0.0 {
+        1.0 / id.period_s
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        out,
+        "log measurement_period_s={:.6} rate_hz={rate:.2} segments={}",
+        id.period_s, id.segments
+    );
     out
 }
 

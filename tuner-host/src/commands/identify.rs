@@ -41,6 +41,15 @@ pub struct IdentifyArgs {
     /// is `velocity` unless this says otherwise.
     #[arg(long, value_enum, value_name = "FORM")]
     pub command: Option<CommandForm>,
+    /// The held-out `fit_percent` under which a channel is refused (exit 1, nothing
+    /// written): a model that misses by half the measurement's variation is no base for
+    /// gains; a clean step log scores over 90.
+    #[arg(long, value_name = "P", default_value_t = crate::identify::gates::DEFAULT_MIN_FIT)]
+    pub min_fit: f64,
+    /// Write the plant even when a gate refuses it (too little excitation, a fit under
+    /// --min-fit, a parameter at its search bound); each refusal becomes a warning.
+    #[arg(long)]
+    pub force: bool,
     /// Bag topic of the commands (`geometry_msgs/msg/Twist` or `TwistStamped`).
     #[arg(long, value_name = "TOPIC", default_value = "/cmd_vel")]
     pub command_topic: String,
@@ -80,13 +89,31 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         odometry: args.odometry_topic.clone(),
     };
     let log = Log::read(&args.log, &topics).map_err(Failure::new)?;
-    let id = identify::identify(&log, args.model, args.validation).map_err(Failure::new)?;
+    let options = identify::Options {
+        model: args.model,
+        validation: args.validation,
+        min_fit: args.min_fit,
+    };
+    let id = identify::identify_with(&log, &options).map_err(Failure::new)?;
+    if let Some(first) = id.refusals.first().filter(|_| !args.force) {
+        let more = match id.refusals.len() {
+            1 => String::new(),
+            n => format!(" (and {} more)", n - 1),
+        };
+        return Err(Failure::new(format!(
+            "--log {}: {first}{more}; nothing written (--force writes it anyway)",
+            identify::one_line(args.log.display().to_string())
+        )));
+    }
     // Everything that can fail before a file is written has: draw first, then write both.
     let svg = if args.plot {
         Some(plot::identify_svg(&log, &id).map_err(Failure::new)?)
     } else {
         None
     };
+    for refusal in &id.refusals {
+        eprintln!("warning: --force: {refusal}");
+    }
     for warning in &id.warnings {
         eprintln!("warning: {warning}");
     }
@@ -114,10 +141,11 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         write_text(&figure, Durability::Synced, &svg).map_err(Failure::new)?;
     }
     print_stdout(&format!(
-        "{}plant={} config={}\n",
+        "{}plant={} config={}\n{}",
         identify::lines(&id),
         id.model.name(),
-        args.out.display()
+        args.out.display(),
+        identify::details(&id)
     ))?;
     Ok(0)
 }

@@ -143,3 +143,33 @@ pub fn fit_husky(log: &Log, estimation: usize, base: &HuskyParams) -> HuskyFit {
         cost: best_cost,
     }
 }
+
+/// The factors of `params` on `base` within 1 % of the search's ×3 and ×⅓, and an extra
+/// delay at its largest: a value the search stopped at, not one the log chose.
+pub fn at_bound(params: &HuskyParams, base: &HuskyParams) -> Vec<String> {
+    let factors = [
+        (
+            "torque_constant_nm_per_a",
+            params.torque_constant_nm_per_a / base.torque_constant_nm_per_a,
+        ),
+        ("mass_kg", params.mass_kg / base.mass_kg),
+        (
+            "rolling_resistance_coeff",
+            params.rolling_resistance_coeff / base.rolling_resistance_coeff,
+        ),
+    ];
+    let mut out: Vec<String> = factors
+        .into_iter()
+        .filter(|(_, f)| f.is_finite() && (*f >= 3.0 * 0.99 || *f <= 1.01 / 3.0))
+        .map(|(name, f)| {
+            format!("{name}: the fit's factor ×{f:.3} on the base is within 1 % of the search bound (×3 or ×1/3): the log does not pin it")
+        })
+        .collect();
+    if params.extra_delay_samples >= MAX_EXTRA_DELAY_SAMPLES {
+        out.push(format!(
+            "extra_delay_samples {} is the largest the search tries: the log does not pin it",
+            params.extra_delay_samples
+        ));
+    }
+    out
+}

@@ -91,6 +91,132 @@ impl LinearModel {
     }
 }
 
+/// One channel over one stretch of a log without gaps, at the log's own times (s): the
+/// measurements `y` at `t_s`, and the command as its changes `(t, u)`, the first at or
+/// before `t_s[0]` (a command holds until the next change, as the robot received it).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Series {
+    /// Measurement times, increasing.
+    pub t_s: Vec<f64>,
+    /// Measurements.
+    pub y: Vec<f64>,
+    /// Command changes `(t, u)`, times increasing.
+    pub changes: Vec<(f64, f64)>,
+}
+
+/// [`Stretch`]es by length: a log on a grid needs only a few lengths, so the exponentials
+/// are computed once, not per step.
+struct StretchCache {
+    tau1: f64,
+    tau2: f64,
+    entries: [(u64, Stretch); 6],
+    next: usize,
+}
+
+impl StretchCache {
+    fn new(tau1: f64, tau2: f64) -> Self {
+        let none = (u64::MAX, Stretch::new(0.0, tau1, tau2));
+        Self {
+            tau1,
+            tau2,
+            entries: [none; 6],
+            next: 0,
+        }
+    }
+
+    fn get(&mut self, h: f64) -> Stretch {
+        let bits = h.to_bits();
+        if let Some((_, s)) = self.entries.iter().find(|(b, _)| *b == bits) {
+            return *s;
+        }
+        let s = Stretch::new(h, self.tau1, self.tau2);
+        if let Some(slot) = self.entries.get_mut(self.next) {
+            *slot = (bits, s);
+        }
+        self.next = (self.next + 1) % 6;
+        s
+    }
+}
+
+impl LinearModel {
+    /// The exact continuous-time response at `series.t_s`: the model starts steady at
+    /// `y0` (the inputs before the stretch are those of a steady `y0`), then each command
+    /// acts `θ` later, held exactly from its own time, fractions of a sample included.
+    /// Without `with_inputs` the commands count as 0: the part of the response that `y0`
+    /// alone causes, so the best `y0` is a linear least squares.
+    pub fn response(&self, series: &Series, y0: f64, with_inputs: bool, out: &mut Vec<f64>) {
+        out.clear();
+        let Some(&start) = series.t_s.first() else {
+            return;
+        };
+        let theta = self.dead_time_samples.max(0.0) * SAMPLE_TIME_S;
+        let target_of = |u: f64| {
+            if with_inputs {
+                self.gain * (u + self.input_offset)
+            } else {
+                0.0
+            }
+        };
+        // The command at the start, then the changes after it, each θ later.
+        let first = series
+            .changes
+            .iter()
+            .take_while(|c| c.0 <= start)
+            .count()
+            .max(1);
+        let at_start = series.changes.get(first - 1).map_or(0.0, |c| c.1);
+        let events = std::iter::once((start + theta, target_of(at_start))).chain(
+            series
+                .changes
+                .iter()
+                .skip(first)
+                .map(|&(t, u)| (t + theta, target_of(u))),
+        );
+        let mut events = events.peekable();
+        let mut cache = StretchCache::new(self.time_constant_s, self.time_constant2_s);
+        let (mut x, mut y, mut now, mut target) = (y0, y0, start, y0);
+        for &t in &series.t_s {
+            while let Some(&(te, next)) = events.peek().filter(|e| e.0 <= t) {
+                if te > now {
+                    cache.get(te - now).apply(&mut x, &mut y, target);
+                    now = te;
+                }
+                target = next;
+                events.next();
+            }
+            if t > now {
+                cache.get(t - now).apply(&mut x, &mut y, target);
+                now = t;
+            }
+            out.push(y);
+        }
+    }
+
+    /// [`LinearModel::response`] from the `y0` that fits `series` best (least squares over
+    /// its samples), and that `y0`. `scratch` is reused between calls.
+    pub fn response_from_best_level(
+        &self,
+        series: &Series,
+        out: &mut Vec<f64>,
+        scratch: &mut Vec<f64>,
+    ) -> f64 {
+        self.response(series, 0.0, true, out);
+        self.response(series, 1.0, false, scratch);
+        let (num, den) = scratch
+            .iter()
+            .zip(out.iter())
+            .zip(&series.y)
+            .fold((0.0, 0.0), |(n, d), ((g, s), y)| {
+                (n + g * (y - s), d + g * g)
+            });
+        let y0 = if den > 0.0 { num / den } else { 0.0 };
+        for (s, g) in out.iter_mut().zip(scratch.iter()) {
+            *s += y0 * g;
+        }
+        y0
+    }
+}
+
 /// Equation-error fit of `y_{k+1} = a·y_k + b₁·u_{k−d} + b₂·u_{k−d−1} + e` for one whole
 /// delay `d`: the FOPDT with `d + f` samples of dead time is exactly of this form (SPEC §7),
 /// so its coefficients give K, τ, the fraction f and the offset in closed form.
@@ -178,6 +304,37 @@ fn arx(u: &[f64], y: &[f64], d: usize) -> Option<ArxStart> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_continuous_response_on_the_grid_is_the_discrete_simulation() {
+        let m = LinearModel {
+            gain: 1.5,
+            time_constant_s: 0.2,
+            time_constant2_s: 0.07,
+            dead_time_samples: 2.3,
+            input_offset: 0.1,
+        };
+        let u: Vec<f64> = (0..300).map(|k| f64::from((k / 40) % 3) - 1.0).collect();
+        let mut grid = Vec::new();
+        m.simulate(&u, 0.3, &mut grid);
+        let series = Series {
+            t_s: (0..300).map(|k| k as f64 * SAMPLE_TIME_S).collect(),
+            y: grid.clone(),
+            changes: u
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| (k as f64 * SAMPLE_TIME_S, v))
+                .collect(),
+        };
+        let mut out = Vec::new();
+        m.response(&series, 0.3, true, &mut out);
+        for (k, (a, b)) in grid.iter().zip(&out).enumerate() {
+            assert!((a - b).abs() < 1e-9, "sample {k}: {a} vs {b}");
+        }
+        let mut scratch = Vec::new();
+        let y0 = m.response_from_best_level(&series, &mut out, &mut scratch);
+        assert!((y0 - 0.3).abs() < 1e-9, "{y0}");
+    }
 
     #[test]
     fn arx_recovers_a_noise_free_fractional_fopdt_exactly() {

@@ -36,6 +36,8 @@ pub struct Log {
     pub linear: ChannelLog,
     /// The angular channel (rad/s).
     pub angular: ChannelLog,
+    /// The log as read, at its own times (the `fopdt`/`sopdt` fits use these).
+    pub raw: RawLog,
 }
 
 /// Which topics of a bag carry the commands and the odometry.
@@ -150,6 +152,21 @@ impl Log {
             }
         }
         Ok(())
+    }
+
+    /// One channel's commands as read (not resampled).
+    pub fn raw_channel(&self, linear: bool) -> Vec<f64> {
+        self.raw
+            .commands
+            .iter()
+            .map(|c| {
+                if linear {
+                    c.value.linear
+                } else {
+                    c.value.angular
+                }
+            })
+            .collect()
     }
 
     /// Number of samples.

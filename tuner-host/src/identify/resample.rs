@@ -54,6 +54,7 @@ pub fn resample(raw: &RawLog, period_s: f64) -> Result<Log, IdentifyError> {
         t_s: Vec::with_capacity(n),
         linear: ChannelLog::default(),
         angular: ChannelLog::default(),
+        raw: raw.clone(),
     };
     let (mut ci, mut mi) = (0_usize, 0_usize);
     for k in 0..n {

@@ -106,30 +106,9 @@ where
     residuals(&p, &mut r);
     let mut cost = sum_of_squares(&r);
     let mut lambda = 1e-3;
-    let (mut plus, mut minus) = (Vec::new(), Vec::new());
+    let mut plus = Vec::new();
     for _ in 0..max_iterations {
-        let mut jacobian: Vec<Vec<f64>> = Vec::with_capacity(p.len());
-        for (i, step) in steps.iter().enumerate().take(p.len()) {
-            let mut hi = p.clone();
-            let mut lo = p.clone();
-            if let (Some(h), Some(l)) = (hi.get_mut(i), lo.get_mut(i)) {
-                *h += step;
-                *l -= step;
-            }
-            clamp(&mut hi);
-            clamp(&mut lo);
-            let width = hi.get(i).zip(lo.get(i)).map_or(0.0, |(h, l)| h - l);
-            residuals(&hi, &mut plus);
-            residuals(&lo, &mut minus);
-            jacobian.push(if width > 0.0 {
-                plus.iter()
-                    .zip(&minus)
-                    .map(|(a, b)| (a - b) / width)
-                    .collect()
-            } else {
-                vec![0.0; r.len()]
-            });
-        }
+        let jacobian = jacobian(&p, bounds, steps, r.len(), &mut residuals);
         // Normal equations JᵀJ δ = −Jᵀr.
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let jtj: Vec<Vec<f64>> = jacobian
@@ -174,6 +153,67 @@ where
         }
     }
     (p, cost)
+}
+
+/// Central-difference Jacobian of `residuals` at `p` (rows per parameter), each trial
+/// point clamped into `bounds`; `n` residuals.
+pub fn jacobian<F>(
+    p: &[f64],
+    bounds: &[Bound],
+    steps: &[f64],
+    n: usize,
+    residuals: &mut F,
+) -> Vec<Vec<f64>>
+where
+    F: FnMut(&[f64], &mut Vec<f64>),
+{
+    let clamp = |p: &mut [f64]| {
+        for (v, b) in p.iter_mut().zip(bounds) {
+            *v = b.clamp(*v);
+        }
+    };
+    let (mut plus, mut minus) = (Vec::new(), Vec::new());
+    let mut out = Vec::with_capacity(p.len());
+    for (i, step) in steps.iter().enumerate().take(p.len()) {
+        let mut hi = p.to_vec();
+        let mut lo = p.to_vec();
+        if let (Some(h), Some(l)) = (hi.get_mut(i), lo.get_mut(i)) {
+            *h += step;
+            *l -= step;
+        }
+        clamp(&mut hi);
+        clamp(&mut lo);
+        let width = hi.get(i).zip(lo.get(i)).map_or(0.0, |(h, l)| h - l);
+        residuals(&hi, &mut plus);
+        residuals(&lo, &mut minus);
+        out.push(if width > 0.0 {
+            plus.iter()
+                .zip(&minus)
+                .map(|(a, b)| (a - b) / width)
+                .collect()
+        } else {
+            vec![0.0; n]
+        });
+    }
+    out
+}
+
+/// The diagonal of `(JᵀJ)⁻¹` for the Jacobian `j` (rows per parameter): times the
+/// residual variance, each parameter's variance. `None` when `JᵀJ` is singular.
+pub fn inverse_normal_diagonal(j: &[Vec<f64>]) -> Option<Vec<f64>> {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let jtj: Vec<Vec<f64>> = j
+        .iter()
+        .map(|a| j.iter().map(|b| dot(a, b)).collect())
+        .collect();
+    (0..j.len())
+        .map(|i| {
+            let unit: Vec<f64> = (0..j.len())
+                .map(|k| if k == i { 1.0 } else { 0.0 })
+                .collect();
+            solve_linear(jtj.clone(), unit).and_then(|x| x.get(i).copied())
+        })
+        .collect()
 }
 
 /// Nelder–Mead (the standard coefficients 1, 2, ½, ½) from `start` with initial simplex

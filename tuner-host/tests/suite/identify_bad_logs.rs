@@ -176,7 +176,7 @@ fn a_constant_held_out_measurement_is_an_error_not_an_infinite_fit() {
         row[3] = format!("{y}");
     }));
     assert!(
-        err.contains("measured_angular is 0 throughout the held-out part")
+        err.contains("measured_angular does not vary in the held-out part")
             && err.contains("fit_percent"),
         "{err}"
     );

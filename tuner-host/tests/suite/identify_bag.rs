@@ -36,15 +36,23 @@ fn the_rosbags_fixture_is_read_resampled_and_identified() {
     let id = identify(&log, ModelKind::Fopdt, 0.3).unwrap();
     let found = fopdt_of(&id);
     // The truth of make_bag.py. The commands (20 Hz) change 3 ms before the grid sample
-    // that holds them, so the dead time seen on the grid is 3 ms shorter.
+    // that holds them; the fit keeps their own times, so the dead time is the truth's.
     for (f, (gain, tau, theta)) in [
         (found.linear, (0.9, 0.3, 0.05)),
         (found.angular, (1.6, 0.2, 0.08)),
     ] {
         assert!((f.gain - gain).abs() <= 0.01 * gain, "{f:?}");
         assert!((f.time_constant_s - tau).abs() <= 0.02 * tau, "{f:?}");
-        assert!((f.dead_time_s - (theta - 0.003)).abs() <= 0.002, "{f:?}");
+        assert!((f.dead_time_s - theta).abs() <= 0.001, "{f:?}");
     }
+    // Its held-out 30 % holds one step per channel: too few to score a model on.
+    assert!(
+        id.refusals
+            .iter()
+            .any(|r| r.contains("too little excitation") && r.contains("1 in the held-out part")),
+        "{:?}",
+        id.refusals
+    );
     assert!(
         id.fit_percent.linear > 97.0 && id.fit_percent.angular > 97.0,
         "{:?}",

@@ -36,6 +36,8 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
             "--out",
             "robot.toml",
             "--plot",
+            // The fixture's held-out part has one step per channel: refused without it.
+            "--force",
         ],
         dir.path(),
     );
@@ -46,7 +48,24 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: --force: channel=linear: too little excitation"),
+        "{err}"
+    );
     let lines: Vec<&str> = stdout.lines().collect();
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("log measurement_period_s=0.020")),
+        "{stdout}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("interval channel=angular gain_2sigma=")),
+        "{stdout}"
+    );
     assert!(lines.len() >= 3, "{stdout}");
     for (line, channel) in lines.iter().zip(["linear", "angular"]) {
         let keys: Vec<&str> = line

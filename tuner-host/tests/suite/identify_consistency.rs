@@ -1,6 +1,6 @@
-//! What `identify` prints is what its `PLANT.toml` gives: the fit minimises the error of
-//! the very plant it writes (simulated from rest, as the presets start, without the input
-//! offset the presets cannot hold), and the printed `fit_percent` is that plant's.
+//! Operating points (issue 27 item 1): a log with an input offset, or one that starts
+//! moving, gives the robot's K, τ and θ; the offset and the level are the log's, said in a
+//! warning and not written (the presets start at rest without an offset).
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -13,7 +13,7 @@ use pid_nostd::Twist;
 use plant_model::{AnyPlant, Fopdt, FopdtParams, Plant, SensorNoise};
 use tuner_host::evaluation::plants::{load, PlantName};
 use tuner_host::identify::log::{Log, Topics};
-use tuner_host::identify::{fit_percent, identify, simulate, ModelKind};
+use tuner_host::identify::{identify, ModelKind};
 
 fn truth() -> Twist<FopdtParams> {
     let p = |gain, tau, theta| FopdtParams {
@@ -24,84 +24,33 @@ fn truth() -> Twist<FopdtParams> {
     Twist::new(p(1.3, 0.4, 0.05), p(2.2, 0.15, 0.09))
 }
 
-/// Squared output error of `plant` (from rest) over the first `split` samples.
-fn estimation_cost(plant: &AnyPlant, log: &Log, split: usize) -> f64 {
-    let mut plant = *plant;
-    let simulated = simulate(&mut plant, log);
-    simulated
-        .iter()
-        .zip(log.linear.measured.iter().zip(&log.angular.measured))
-        .take(split)
-        .map(|(s, (l, a))| (f64::from(s.linear) - l).powi(2) + (f64::from(s.angular) - a).powi(2))
-        .sum()
-}
-
-/// The written plant is a minimum of its own from-rest error: no nudge of a gain, a time
-/// constant or a dead time lowers it.
-fn assert_minimum(found: &FopdtParams, other: &FopdtParams, linear: bool, log: &Log, split: usize) {
-    let plant = |c: FopdtParams| {
-        let (l, a) = if linear { (c, *other) } else { (*other, c) };
-        Fopdt::new(l, a).ok().map(AnyPlant::Fopdt)
-    };
-    let at = estimation_cost(&plant(*found).unwrap(), log, split);
-    let nudges = [
-        FopdtParams {
-            gain: found.gain * 1.001,
-            ..*found
-        },
-        FopdtParams {
-            gain: found.gain * 0.999,
-            ..*found
-        },
-        FopdtParams {
-            time_constant_s: found.time_constant_s * 1.001,
-            ..*found
-        },
-        FopdtParams {
-            time_constant_s: found.time_constant_s * 0.999,
-            ..*found
-        },
-        FopdtParams {
-            dead_time_s: found.dead_time_s + 0.0004,
-            ..*found
-        },
-        FopdtParams {
-            dead_time_s: found.dead_time_s - 0.0004,
-            ..*found
-        },
-    ];
-    for nudged in nudges {
-        // A dead time below 0 is no plant.
-        let Some(p) = plant(nudged) else { continue };
-        let cost = estimation_cost(&p, log, split);
-        assert!(
-            cost >= at,
-            "{nudged:?} has a lower from-rest error ({cost}) than the written {found:?} ({at})"
-        );
-    }
-}
-
-/// Identifies `log`, reads its `PLANT.toml` back and checks the two claims.
+/// Identifies `log`, reads its `PLANT.toml` back as the same plant, and checks that the
+/// parameters are the truth's (K 3 %, τ 5 %, θ half a sample): the log's operating point
+/// (its level, its input offset) is fit, not folded into them.
 fn check(log: &Log, dir: &std::path::Path) -> Vec<String> {
     let id = identify(log, ModelKind::Fopdt, 0.3).unwrap();
     let toml = dir.join("plant.toml");
     std::fs::write(&toml, &id.toml).unwrap();
     let written = load(PlantName::Fopdt, Some(&toml)).unwrap();
     assert_eq!(written, id.plant);
-    let mut again = written;
-    let fit = fit_percent(&simulate(&mut again, log), log, id.split).unwrap();
-    assert_eq!(fit, id.fit_percent, "the printed fit_percent is the file's");
     let AnyPlant::Fopdt(f) = written else {
         panic!("{written:?}")
     };
     let p = f.params();
-    assert_minimum(&p.linear, &p.angular, true, log, id.split);
-    assert_minimum(&p.angular, &p.linear, false, log, id.split);
+    let t = truth();
+    for (f, t) in [(p.linear, t.linear), (p.angular, t.angular)] {
+        assert!(((f.gain - t.gain) / t.gain).abs() <= 0.03, "{f:?} {t:?}");
+        assert!(
+            ((f.time_constant_s - t.time_constant_s) / t.time_constant_s).abs() <= 0.05,
+            "{f:?} {t:?}"
+        );
+        assert!((f.dead_time_s - t.dead_time_s).abs() <= 0.01, "{f:?} {t:?}");
+    }
     id.warnings
 }
 
 #[test]
-fn an_input_offset_is_refit_away_not_dropped() {
+fn an_input_offset_is_the_logs_and_the_parameters_stay_the_robots() {
     let dir = tempfile::tempdir().unwrap();
     let t = truth();
     let mut plant = Fopdt::new(t.linear, t.angular)
@@ -128,7 +77,7 @@ fn an_input_offset_is_refit_away_not_dropped() {
 }
 
 #[test]
-fn a_log_that_starts_moving_is_fit_as_the_preset_runs_it_from_rest() {
+fn a_log_that_starts_moving_is_fit_from_its_level_and_said() {
     let dir = tempfile::tempdir().unwrap();
     let t = truth();
     let mut plant = Fopdt::new(t.linear, t.angular)

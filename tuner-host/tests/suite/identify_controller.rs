@@ -80,6 +80,7 @@ fn a_csv_needs_command_and_gets_its_limits_and_a_bag_is_velocity() {
             bag.to_str().unwrap(),
             "--out",
             "bag.toml",
+            "--force",
         ],
         dir.path(),
     );

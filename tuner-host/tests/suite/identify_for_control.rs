@@ -76,20 +76,24 @@ fn on_truth(gains: &str, preset: &str, dir: &Path) -> [f64; 2] {
 /// Identifies `log.csv` in `dir` as `model`, tunes on it and on `truth.toml`, and checks
 /// the identified gains on the truth against the truth's own gains.
 fn identified_gains_do_as_well(case: &str, preset: &str, model: &str, dir: &Path) {
-    let id = tuner(
-        &[
-            "identify",
-            "--command",
-            "effort",
-            "--log",
-            "log.csv",
-            "--model",
-            model,
-            "--out",
-            "identified.toml",
-        ],
-        dir,
-    );
+    // The Husky's log is its training route under a PI: the held-out 30 % barely turns,
+    // so its angular fit_percent is under --min-fit although the parameters are the
+    // truth's (identify_husky); --force writes it.
+    let mut args = vec![
+        "identify",
+        "--command",
+        "effort",
+        "--log",
+        "log.csv",
+        "--model",
+        model,
+        "--out",
+        "identified.toml",
+    ];
+    if model == "husky" {
+        args.push("--force");
+    }
+    let id = tuner(&args, dir);
     crate::support::cli::strip_controller(&dir.join("identified.toml"));
     let fits: Vec<&str> = id
         .lines()

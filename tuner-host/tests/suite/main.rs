@@ -28,6 +28,7 @@ mod identify_emit;
 mod identify_for_control;
 mod identify_husky;
 mod identify_recovery;
+mod identify_table;
 mod lanes_isa;
 mod plot;
 mod simc_integrating;

@@ -1,0 +1,236 @@
+//! What makes an identification untrustworthy (refusals: exit 1 and nothing written,
+//! unless `--force`) or doubtful (warnings that name `gap`, `saturat…` or `closed loop`),
+//! issue 27 item 3.
+
+use super::linear_fit::ChannelFit;
+use super::linear_model::{LinearModel, Series};
+use super::log::SAMPLE_TIME_S;
+
+/// A command change counts as excitation when the model's response to it (step × gain)
+/// is at least this many noise standard deviations.
+pub const EXCITATION_NOISE_RATIO: f64 = 5.0;
+
+/// Changes each part of the log (estimation, held out) needs.
+pub const MIN_CHANGES: usize = 3;
+
+/// The default `--min-fit`, %: a model whose held-out simulation misses by half the
+/// measurement's variation is no base for gains (a clean step log scores over 90).
+pub const DEFAULT_MIN_FIT: f64 = 50.0;
+
+/// The noise level used where the residual is (nearly) zero, as a fraction of the
+/// largest |measurement|: a float's rounding, not a robot's noise.
+const NOISE_FLOOR: f64 = 1e-4;
+
+/// The noise level of a channel: the residual's std, never under the floor.
+pub fn noise_level(fit: &ChannelFit, segments: &[Series]) -> f64 {
+    let largest = segments
+        .iter()
+        .flat_map(|s| &s.y)
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    fit.noise_std
+        .max(NOISE_FLOOR * largest)
+        .max(f64::MIN_POSITIVE)
+}
+
+/// The command changes `(t, Δu)` of `segments` (a segment's first entry is its held
+/// command, not a change).
+pub fn changes(segments: &[Series]) -> Vec<(f64, f64)> {
+    segments
+        .iter()
+        .flat_map(|s| s.changes.windows(2))
+        .filter_map(|w| Some((w.get(1)?.0, w.get(1)?.1 - w.first()?.1)))
+        .collect()
+}
+
+/// A refusal when either part has fewer than [`MIN_CHANGES`] changes whose response
+/// `|gain · Δu|` reaches [`EXCITATION_NOISE_RATIO`] noise stds (`gain` `None`: every
+/// change counts, for the husky grey box).
+pub fn excitation(
+    name: &str,
+    changes: &[(f64, f64)],
+    gain: Option<f64>,
+    noise: f64,
+    t_split: f64,
+) -> Option<String> {
+    let big = |d: f64| gain.is_none_or(|k| (k * d).abs() >= EXCITATION_NOISE_RATIO * noise);
+    let count = |early: bool| {
+        changes
+            .iter()
+            .filter(|(t, d)| (*t < t_split) == early && big(*d))
+            .count()
+    };
+    let (estimation, held_out) = (count(true), count(false));
+    (estimation < MIN_CHANGES || held_out < MIN_CHANGES).then(|| {
+        let size = gain.map_or_else(String::new, |_| {
+            format!(
+                " that move the model's output by at least {EXCITATION_NOISE_RATIO}× the noise std ({noise:.3e})"
+            )
+        });
+        format!(
+            "channel={name}: too little excitation: {estimation} command changes in the estimation part and {held_out} in the held-out part{size}; at least {MIN_CHANGES} in each are needed (step the command more often, or by more)"
+        )
+    })
+}
+
+/// The "not at rest" warning: the mean of the first 0.5 s against the noise level.
+pub fn rest(name: &str, segments: &[Series], noise: f64) -> Option<String> {
+    let first = segments.first()?;
+    let t0 = *first.t_s.first()?;
+    let early: Vec<f64> = first
+        .t_s
+        .iter()
+        .zip(&first.y)
+        .take_while(|(t, _)| **t < t0 + 0.5)
+        .map(|(_, y)| *y)
+        .collect();
+    let mean = early.iter().sum::<f64>() / early.len().max(1) as f64;
+    (mean.abs() > 3.0 * noise).then(|| {
+        format!(
+            "channel={name}: the log does not start at rest (measured_{name} averages {mean:.4} over its first 0.5 s, {:.0}× the noise std): fit from that level; the preset, and the tuner's routes, start at rest",
+            mean.abs() / noise
+        )
+    })
+}
+
+/// Steady levels `(u, mean y)` of the holds long enough to settle.
+fn steady_levels(model: &LinearModel, segments: &[Series]) -> Vec<(f64, f64)> {
+    let settle = model.dead_time_samples * SAMPLE_TIME_S
+        + 4.0 * (model.time_constant_s + model.time_constant2_s);
+    let mut out = Vec::new();
+    for s in segments {
+        let end = s.t_s.last().copied().unwrap_or(0.0);
+        for (i, &(t, u)) in s.changes.iter().enumerate() {
+            let until = s.changes.get(i + 1).map_or(end, |c| c.0);
+            let ys: Vec<f64> = s
+                .t_s
+                .iter()
+                .zip(&s.y)
+                .filter(|(tm, _)| **tm >= t + settle && **tm < until)
+                .map(|(_, y)| *y)
+                .collect();
+            if ys.len() >= 5 {
+                out.push((u, ys.iter().sum::<f64>() / ys.len() as f64));
+            }
+        }
+    }
+    out
+}
+
+/// The saturation warnings: the measurement plateaus while the command still rises (the
+/// largest commands' steady levels fall short of the line through the smaller ones), or
+/// a controller's command sits at its range limit.
+pub fn saturation(name: &str, fit: &ChannelFit, segments: &[Series], noise: f64) -> Option<String> {
+    let mut levels = steady_levels(&fit.model, segments);
+    if levels.len() >= 4 {
+        levels.sort_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+        let (low, high) = levels.split_at(levels.len() / 2);
+        // The least-squares line y = a + b·u through the smaller commands' levels.
+        let n = low.len() as f64;
+        let (mu, my) = low
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (u, y)| (a + u / n, b + y / n));
+        let suu: f64 = low.iter().map(|(u, _)| (u - mu).powi(2)).sum();
+        let suy: f64 = low.iter().map(|(u, y)| (u - mu) * (y - my)).sum();
+        if suu > 0.0 {
+            let b = suy / suu;
+            let worst = high
+                .iter()
+                .map(|&(u, y)| {
+                    let predicted = my + b * (u - mu);
+                    let short = predicted.abs() - y.abs();
+                    (
+                        short - (5.0 * noise).max(0.05 * predicted.abs()),
+                        u,
+                        y,
+                        predicted,
+                    )
+                })
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((_, u, y, predicted)) = worst.filter(|w| w.0 > 0.0) {
+                return Some(format!(
+                    "channel={name}: the measurement saturates: at command {u:.4} it settles at {y:.4}, where the smaller commands' levels predict {predicted:.4}; the fit averages over the limit (fit the range below it, or raise the limit)"
+                ));
+            }
+        }
+    }
+    held_at_limit(name, segments)
+}
+
+/// A command that takes many values (a controller's output) and sits at its largest
+/// |value| for over 5 % of the log: held at a saturation limit.
+fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
+    let changes: Vec<(f64, f64)> = segments.iter().flat_map(|s| s.changes.clone()).collect();
+    let limit = changes.iter().fold(0.0_f64, |m, c| m.max(c.1.abs()));
+    if changes.len() < 20 || limit <= 0.0 {
+        return None;
+    }
+    let (mut at, mut total) = (0.0, 0.0);
+    for s in segments {
+        let end = s.t_s.last().copied().unwrap_or(0.0);
+        for (i, &(t, u)) in s.changes.iter().enumerate() {
+            let t = t.max(s.t_s.first().copied().unwrap_or(t));
+            let span = (s.changes.get(i + 1).map_or(end, |c| c.0) - t).max(0.0);
+            total += span;
+            if u.abs() >= limit * (1.0 - 1e-9) {
+                at += span;
+            }
+        }
+    }
+    (total > 0.0 && at / total > 0.05).then(|| {
+        format!(
+            "channel={name}: the command sits at its range limit ±{limit:.4} for {:.0} % of the log: saturated, so the fit sees the limit, not the plant",
+            100.0 * at / total
+        )
+    })
+}
+
+/// The closed-loop warning: the residual at one sample correlates with the command's
+/// small changes over the next ten (the command reacts to the measurement). In open loop a
+/// command's future changes are independent of the noise, so each correlation is about
+/// N(0, 1/N); over 4.5/√N at any lag is a feedback.
+pub fn closed_loop(name: &str, residual: &[f64], command: &[f64]) -> Option<String> {
+    // du[k] = u[k + 1] − u[k]: the change at sample k + 1.
+    let du: Vec<f64> = command
+        .windows(2)
+        .filter_map(|w| Some(w.get(1)? - w.first()?))
+        .collect();
+    // A controller's steady adjustments, not the setpoint's jumps: each change less its
+    // median, clipped at 3 robust stds. A step test's changes are all jumps (the median
+    // absolute deviation is 0), so it has none and is not tested.
+    let mut sorted = du.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+    let mut deviations: Vec<f64> = du.iter().map(|d| (d - median).abs()).collect();
+    deviations.sort_by(f64::total_cmp);
+    let mad = deviations.get(deviations.len() / 2).copied().unwrap_or(0.0);
+    if mad <= 0.0 {
+        return None;
+    }
+    let clip = 3.0 * 1.4826 * mad;
+    let du: Vec<f64> = du.iter().map(|d| (d - median).clamp(-clip, clip)).collect();
+    let n = residual.len().min(du.len());
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let (re, rd) = (norm(residual.get(..n)?), norm(du.get(..n)?));
+    if n < 100 || re <= 0.0 || rd <= 0.0 {
+        return None;
+    }
+    let threshold = 4.5 / (n as f64).sqrt();
+    // Lag 0 is the change at the residual's own sample: a command computed from that
+    // measurement; in open loop it was set before it acted.
+    let strongest = (0..=10)
+        .map(|lag| {
+            let c: f64 = (1..n.saturating_sub(lag))
+                .map(|k| {
+                    residual.get(k).copied().unwrap_or(0.0)
+                        * du.get(k + lag - 1).copied().unwrap_or(0.0)
+                })
+                .sum();
+            c / (re * rd)
+        })
+        .fold(0.0_f64, |m, c| if c.abs() > m.abs() { c } else { m });
+    (strongest.abs() > threshold).then(|| {
+        format!(
+            "channel={name}: the command reacts to the measurement (correlation {strongest:.3} of the fit's residual with the command's changes from that sample on, over {threshold:.3}): a closed loop; its feedback biases an open-loop fit (log open loop)"
+        )
+    })
+}
