@@ -7,6 +7,7 @@
 use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
 use crate::identify::controller_section::{controller_section, CommandForm};
+use crate::identify::csv_log::{CsvOptions, TimeUnit};
 use crate::identify::log::{is_bag, Log, Topics};
 use crate::identify::{self, ModelKind};
 use crate::outputs::atomic::{probe_writable_file, write_text, Durability};
@@ -50,6 +51,13 @@ pub struct IdentifyArgs {
     /// --min-fit, a parameter at its search bound); each refusal becomes a warning.
     #[arg(long)]
     pub force: bool,
+    /// A CSV's columns under other names: `t=time,command_linear=cmd_lin,...` (NAME one of
+    /// t, command_linear, command_angular, measured_linear, measured_angular).
+    #[arg(long, value_name = "NAME=COL,...")]
+    pub columns: Option<String>,
+    /// The unit of a CSV's `t` when its header cell does not say (`t [ms]` does).
+    #[arg(long, value_enum, value_name = "UNIT")]
+    pub time_unit: Option<TimeUnit>,
     /// Bag topic of the commands (`geometry_msgs/msg/Twist` or `TwistStamped`).
     #[arg(long, value_name = "TOPIC", default_value = "/cmd_vel")]
     pub command_topic: String,
@@ -88,7 +96,17 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         command: args.command_topic.clone(),
         odometry: args.odometry_topic.clone(),
     };
-    let log = Log::read(&args.log, &topics).map_err(Failure::new)?;
+    let csv = CsvOptions {
+        columns: args
+            .columns
+            .as_deref()
+            .map(CsvOptions::parse_columns)
+            .transpose()
+            .map_err(Failure::usage)?
+            .unwrap_or_default(),
+        time_unit: args.time_unit,
+    };
+    let log = Log::read_with(&args.log, &topics, &csv).map_err(Failure::new)?;
     let options = identify::Options {
         model: args.model,
         validation: args.validation,

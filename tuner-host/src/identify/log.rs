@@ -81,10 +81,22 @@ impl Log {
     /// # Errors
     /// One line naming the file and the problem (SPEC §7's list).
     pub fn read(path: &Path, topics: &Topics) -> Result<Log, IdentifyError> {
+        Self::read_with(path, topics, &csv_log::CsvOptions::default())
+    }
+
+    /// [`Log::read`], a CSV's columns and time unit per `csv`.
+    ///
+    /// # Errors
+    /// As [`Log::read`].
+    pub fn read_with(
+        path: &Path,
+        topics: &Topics,
+        csv: &csv_log::CsvOptions,
+    ) -> Result<Log, IdentifyError> {
         let raw = if is_bag(path) {
             mcap_log::read(path, topics)?
         } else {
-            csv_log::read(path)?
+            csv_log::read_with(path, csv)?
         };
         Self::from_raw(&raw).map_err(|e| e.in_file(path))
     }
@@ -99,7 +111,7 @@ impl Log {
         if let Some(spacing) = median_spacing_s(&raw.measurements) {
             if spacing > MAX_MEDIAN_SPACING_S {
                 return Err(IdentifyError::new(format!(
-                    "the median spacing of the measurements is {spacing} (in the units of `t`); is `t` in seconds? (a 50 Hz log in ms or µs has 20 or 20000)"
+                    "the median spacing of the measurements is {spacing} (in the units of `t`); is `t` in seconds? (a 50 Hz log in ms or µs has 20 or 20000: say so with --time-unit or `t [ms]`)"
                 )));
             }
         }

@@ -200,3 +200,83 @@ fn bad_logs_exit_1_with_one_line_and_write_nothing() {
         assert!(!dir.path().join("identify.svg").exists(), "{args:?}");
     }
 }
+
+#[test]
+fn a_csv_as_people_write_it_reads_with_the_csv_options() {
+    use crate::support::continuous;
+    let dir = tempfile::tempdir().unwrap();
+    let mut robot = continuous::Robot::new(continuous::TRUTH, pid_nostd::Twist::new(0.0, 0.0), 3);
+    let commands = continuous::steps(
+        30.0,
+        3,
+        pid_nostd::Twist::new(1.0, 1.0),
+        pid_nostd::Twist::new(0.0, 0.0),
+    );
+    let rows = continuous::open_loop(
+        &mut robot,
+        &continuous::grid(30.0, 50.0),
+        &commands,
+        0.002,
+        3,
+    );
+    let mut text = String::from("time [ms];cmd_lin;cmd_ang;v [m/s];w [rad/s]\n");
+    for r in &rows {
+        text.push_str(&format!(
+            "{};{};{};{};{}\n",
+            r.t * 1e3,
+            r.command.linear,
+            r.command.angular,
+            r.measured.linear,
+            r.measured.angular
+        ));
+    }
+    std::fs::write(dir.path().join("people.csv"), text).unwrap();
+    let o = tuner(
+        &[
+            "identify",
+            "--log",
+            "people.csv",
+            "--command",
+            "effort",
+            "--columns",
+            "t=time,command_linear=cmd_lin,command_angular=cmd_ang,measured_linear=v,measured_angular=w",
+        ],
+        dir.path(),
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let gain: f64 = stdout
+        .split_whitespace()
+        .find_map(|kv| kv.strip_prefix("gain="))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        stdout.starts_with("channel=linear model=fopdt "),
+        "{stdout}"
+    );
+    assert!((gain / 0.95 - 1.0).abs() < 0.03, "{stdout}");
+    assert!(
+        stdout.contains("log measurement_period_s=0.020000"),
+        "{stdout}"
+    );
+    let o = tuner(
+        &[
+            "identify",
+            "--log",
+            "people.csv",
+            "--command",
+            "effort",
+            "--columns",
+            "speed=v",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`speed` is not one of"));
+}
