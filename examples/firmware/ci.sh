@@ -65,7 +65,7 @@ step "Cortex-M4F on an identified plant (PLANT_PARAMS) = tuner-host evaluate"
 # The README's "Your own robot" loop: identify the committed bag, tune on the identified
 # plant (--plant-config) and emit; the file carries the plant's parameters, so the
 # firmware rebuilds that plant and prints the same lines. (~30 s: one firmware rebuild.)
-"$tuner" identify --log "$root/tuner-host/tests/fixtures/robot_fopdt.mcap" --out "$tmp/plant.toml"
+"$tuner" identify --log "$root/tuner-host/tests/fixtures/robot_noisy.mcap" --out "$tmp/plant.toml"
 "$tuner" --algorithm ep-plus --budget 60 --plant fopdt --plant-config "$tmp/plant.toml" \
     --emit "$tmp/gains_identified.rs" --out "$tmp/identified-run" --quiet
 grep -q '^pub const PLANT_PARAMS: &\[u32\] = &\[$' "$tmp/gains_identified.rs"

@@ -55,7 +55,7 @@ row() {
 
 "$bin" --algorithm ep-plus --plant morse-like --emit morse.rs --out tune-morse --quiet
 python3 "$here/husky_sim.py" --step-test step.csv "${sim_options[@]}" >&2
-"$bin" identify --log step.csv --model fopdt --out id.toml | tee identify.txt >&2
+"$bin" identify --log step.csv --model fopdt --command velocity --out id.toml | tee identify.txt >&2
 fit=$(awk '/^channel=/ { for (i = 1; i <= NF; i++) if ($i ~ /^fit_percent=/) { split($i, kv, "="); printf "%s%s %%", sep, kv[2]; sep=" / " } }' identify.txt)
 "$bin" --algorithm ep-plus --plant fopdt --plant-config id.toml --emit identified.rs --out tune-identified --quiet
 start_sim

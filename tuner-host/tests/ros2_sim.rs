@@ -175,7 +175,15 @@ fn the_step_test_is_a_log_identify_fits() {
     assert!(o.status.success(), "{}", stderr(&o));
     let o = run(
         &[
-            "identify", "--log", "step.csv", "--model", "fopdt", "--out", "id.toml",
+            "identify",
+            "--log",
+            "step.csv",
+            "--model",
+            "fopdt",
+            "--command",
+            "velocity",
+            "--out",
+            "id.toml",
         ],
         dir.path(),
     );

@@ -6,7 +6,9 @@
 
 use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
-use crate::identify::log::{Log, Topics};
+use crate::identify::controller_section::{controller_section, CommandForm};
+use crate::identify::csv_log::{CsvOptions, TimeUnit};
+use crate::identify::log::{is_bag, Log, Topics};
 use crate::identify::{self, ModelKind};
 use crate::outputs::atomic::{
     create_dir, probe_output_dir, probe_writable_file, write_text, Durability,
@@ -36,6 +38,28 @@ pub struct IdentifyArgs {
     /// channels, the held-out part shaded.
     #[arg(long)]
     pub plot: bool,
+    /// What the log's command is: `effort` (motor effort, duty, voltage: the PID output
+    /// is the command) or `velocity` (m/s and rad/s, `cmd_vel`: the PID output is added to
+    /// it). Written into the `[controller]` section. Required for a CSV; a bag's `cmd_vel`
+    /// is `velocity` unless this says otherwise.
+    #[arg(long, value_enum, value_name = "FORM")]
+    pub command: Option<CommandForm>,
+    /// The held-out `fit_percent` under which a channel is refused (exit 1, nothing
+    /// written): a model that misses by half the measurement's variation is no base for
+    /// gains; a clean step log scores over 90.
+    #[arg(long, value_name = "P", default_value_t = crate::identify::gates::DEFAULT_MIN_FIT)]
+    pub min_fit: f64,
+    /// Write the plant even when a gate refuses it (too little excitation, a fit under
+    /// --min-fit, a parameter at its search bound); each refusal becomes a warning.
+    #[arg(long)]
+    pub force: bool,
+    /// A CSV's columns under other names: `t=time,command_linear=cmd_lin,...` (NAME one of
+    /// t, command_linear, command_angular, measured_linear, measured_angular).
+    #[arg(long, value_name = "NAME=COL,...")]
+    pub columns: Option<String>,
+    /// The unit of a CSV's `t` when its header cell does not say (`t [ms]` does).
+    #[arg(long, value_enum, value_name = "UNIT")]
+    pub time_unit: Option<TimeUnit>,
     /// Bag topic of the commands (`geometry_msgs/msg/Twist` or `TwistStamped`).
     #[arg(long, value_name = "TOPIC", default_value = "/cmd_vel")]
     pub command_topic: String,
@@ -55,6 +79,16 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
             args.validation
         )));
     }
+    let form = match (args.command, is_bag(&args.log)) {
+        (Some(form), _) => form,
+        (None, true) => CommandForm::Velocity,
+        (None, false) => {
+            return Err(Failure::usage(format!(
+                "--log {}: a CSV log needs --command effort|velocity (is its command column motor effort, or a velocity command in m/s and rad/s?)",
+                identify::one_line(args.log.display().to_string())
+            )))
+        }
+    };
     probe_out(&args.out)?;
     let figure = args
         .out
@@ -64,14 +98,42 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         command: args.command_topic.clone(),
         odometry: args.odometry_topic.clone(),
     };
-    let log = Log::read(&args.log, &topics).map_err(Failure::new)?;
-    let id = identify::identify(&log, args.model, args.validation).map_err(Failure::new)?;
+    let csv = CsvOptions {
+        columns: args
+            .columns
+            .as_deref()
+            .map(CsvOptions::parse_columns)
+            .transpose()
+            .map_err(Failure::usage)?
+            .unwrap_or_default(),
+        time_unit: args.time_unit,
+    };
+    let log = Log::read_with(&args.log, &topics, &csv).map_err(Failure::new)?;
+    let options = identify::Options {
+        model: args.model,
+        validation: args.validation,
+        min_fit: args.min_fit,
+    };
+    let id = identify::identify_with(&log, &options).map_err(Failure::new)?;
+    if let Some(first) = id.refusals.first().filter(|_| !args.force) {
+        let more = match id.refusals.len() {
+            1 => String::new(),
+            n => format!(" (and {} more)", n - 1),
+        };
+        return Err(Failure::new(format!(
+            "--log {}: {first}{more}; nothing written (--force writes it anyway)",
+            identify::one_line(args.log.display().to_string())
+        )));
+    }
     // Everything that can fail before a file is written has: draw first, then write both.
     let svg = if args.plot {
         Some(plot::identify_svg(&log, &id).map_err(Failure::new)?)
     } else {
         None
     };
+    for refusal in &id.refusals {
+        eprintln!("warning: --force: {refusal}");
+    }
     for warning in &id.warnings {
         eprintln!("warning: {warning}");
     }
@@ -91,17 +153,22 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
     write_text(
         &args.out,
         Durability::Synced,
-        &format!("{header}{}", id.toml),
+        &format!(
+            "{header}{}{}",
+            id.toml,
+            controller_section(form, command_range(&log))
+        ),
     )
     .map_err(Failure::new)?;
     if let Some(svg) = svg {
         write_text(&figure, Durability::Synced, &svg).map_err(Failure::new)?;
     }
     print_stdout(&format!(
-        "{}plant={} config={}\n",
+        "{}plant={} config={}\n{}",
         identify::lines(&id),
         id.model.name(),
-        args.out.display()
+        args.out.display(),
+        identify::details(&id)
     ))?;
     Ok(0)
 }
@@ -121,4 +188,10 @@ fn probe_out(out: &Path) -> Result<(), Failure> {
         None => probe_writable_file(out),
     }
     .map_err(|e| Failure::usage(format!("--out {e}")))
+}
+
+/// The largest |command| on each channel: the range the robot was seen to take.
+fn command_range(log: &Log) -> pid_nostd::Twist<f64> {
+    let largest = |u: &[f64]| u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    pid_nostd::Twist::new(largest(&log.linear.command), largest(&log.angular.command))
 }

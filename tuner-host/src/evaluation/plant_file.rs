@@ -185,15 +185,45 @@ pub fn default_toml(preset: PlantName) -> Result<String, String> {
     }
     let setup = plant_model::ControllerSetup::preset(name)
         .ok_or_else(|| format!("no controller setup for `{name}`"))?;
-    out.push_str(CONTROLLER_DOC);
-    out.push_str(&super::controller_toml::render(&setup));
+    out.push_str(&commented_controller(&setup));
     Ok(out.trim_end().to_string() + "\n")
 }
 
-/// What the `[controller]` section is, before it (docs/controller-section.md has each key).
-const CONTROLLER_DOC: &str = "\n# How the controller meets the plant (docs/controller-section.md): command = \"effort\"\n\
-# (the PID output is the actuator command) or \"velocity\" (it is added to a velocity command,\n\
-# a ROS robot's cmd_vel); sample_time_s must be 0.02; anti_windup = \"none\" | \"conditional\" |\n\
-# \"back-calculation\" (tracking_time_s 0 = automatic); derivative_on = \"measurement\" | \"error\";\n\
-# derivative_filter_s in s (0 = none); per channel the command range [output_min, output_max]\n\
-# (effort units, or m/s and rad/s in velocity form) and rate_limit per second (inf = none).\n";
+/// Each key of the `[controller]` section and its comment (docs/controller-section.md).
+const CONTROLLER_KEYS: [Key; 6] = [
+    ("command", "\"effort\": the PID output is the actuator command; \"velocity\": it is added to a velocity command (a ROS robot's cmd_vel)."),
+    ("sample_time_s", "Controller period, s: 0.02 (the models run at 50 Hz only)."),
+    ("anti_windup", "\"none\" | \"conditional\" | \"back-calculation\"."),
+    ("tracking_time_s", "Back-calculation's tracking time, s (0: automatic, sqrt(Ti*Td) or Ti)."),
+    ("derivative_on", "\"measurement\" (no kick at a setpoint step) | \"error\"."),
+    ("derivative_filter_s", "Low-pass time constant on the D term, s (0 is none)."),
+];
+
+/// The keys of a channel's table in the `[controller]` section.
+const CHANNEL_KEYS: [Key; 3] = [
+    ("output_min", "Lowest command: effort units, or m/s and rad/s in velocity form."),
+    ("output_max", "Highest command (>= output_min)."),
+    ("rate_limit", "Largest change of the command per second (effort/s, or m/s² and rad/s² in velocity form; inf is none)."),
+];
+
+/// `setup` as the `[controller]` section, each key after its comment.
+fn commented_controller(setup: &plant_model::ControllerSetup) -> String {
+    let text = super::controller_toml::render(setup);
+    let docs: Vec<Key> = CONTROLLER_KEYS.into_iter().chain(CHANNEL_KEYS).collect();
+    let mut out =
+        String::from("\n# How the controller meets the plant (docs/controller-section.md).\n");
+    for line in text.lines() {
+        let key = line.split(" = ").next().unwrap_or("");
+        if let Some((_, doc)) = docs.iter().find(|(name, _)| *name == key) {
+            let _ = writeln!(out, "# {doc}");
+        } else if line.starts_with("[controller.") {
+            let _ = writeln!(
+                out,
+                "# The {} channel's command range and rate.",
+                &line[12..line.len() - 1]
+            );
+        }
+        let _ = writeln!(out, "{line}");
+    }
+    out
+}

@@ -36,6 +36,8 @@ pub struct Log {
     pub linear: ChannelLog,
     /// The angular channel (rad/s).
     pub angular: ChannelLog,
+    /// The log as read, at its own times (the `fopdt`/`sopdt` fits use these).
+    pub raw: RawLog,
 }
 
 /// Which topics of a bag carry the commands and the odometry.
@@ -65,6 +67,12 @@ pub struct RawLog {
     pub measurements: Vec<Timed>,
 }
 
+/// `true` for a ROS 2 bag (`.mcap`), read by [`mcap_log`]; anything else is a CSV.
+pub fn is_bag(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+}
+
 impl Log {
     /// Reads `path` (`.mcap`: a ROS 2 bag on `topics`; anything else: CSV), resamples it
     /// onto the 50 Hz grid and checks it: at least [`MIN_DURATION_S`] of samples, and a
@@ -73,13 +81,22 @@ impl Log {
     /// # Errors
     /// One line naming the file and the problem (SPEC §7's list).
     pub fn read(path: &Path, topics: &Topics) -> Result<Log, IdentifyError> {
-        let is_mcap = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
-        let raw = if is_mcap {
+        Self::read_with(path, topics, &csv_log::CsvOptions::default())
+    }
+
+    /// [`Log::read`], a CSV's columns and time unit per `csv`.
+    ///
+    /// # Errors
+    /// As [`Log::read`].
+    pub fn read_with(
+        path: &Path,
+        topics: &Topics,
+        csv: &csv_log::CsvOptions,
+    ) -> Result<Log, IdentifyError> {
+        let raw = if is_bag(path) {
             mcap_log::read(path, topics)?
         } else {
-            csv_log::read(path)?
+            csv_log::read_with(path, csv)?
         };
         Self::from_raw(&raw).map_err(|e| e.in_file(path))
     }
@@ -94,7 +111,7 @@ impl Log {
         if let Some(spacing) = median_spacing_s(&raw.measurements) {
             if spacing > MAX_MEDIAN_SPACING_S {
                 return Err(IdentifyError::new(format!(
-                    "the median spacing of the measurements is {spacing} (in the units of `t`); is `t` in seconds? (a 50 Hz log in ms or µs has 20 or 20000)"
+                    "the median spacing of the measurements is {spacing} (in the units of `t`); is `t` in seconds? (a 50 Hz log in ms or µs has 20 or 20000: say so with --time-unit or `t [ms]`)"
                 )));
             }
         }
@@ -147,6 +164,21 @@ impl Log {
             }
         }
         Ok(())
+    }
+
+    /// One channel's commands as read (not resampled).
+    pub fn raw_channel(&self, linear: bool) -> Vec<f64> {
+        self.raw
+            .commands
+            .iter()
+            .map(|c| {
+                if linear {
+                    c.value.linear
+                } else {
+                    c.value.angular
+                }
+            })
+            .collect()
     }
 
     /// Number of samples.

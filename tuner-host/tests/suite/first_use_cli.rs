@@ -32,7 +32,7 @@ fn ros2_without_the_feature_names_it_and_the_rebuild() {
 #[test]
 fn identify_out_makes_its_missing_folder_only_after_the_fit() {
     let dir = tempfile::tempdir().unwrap();
-    let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/robot_fopdt.mcap");
+    let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/robot_noisy.mcap");
     let bag = bag.to_str().unwrap();
     let o = tuner(
         &["identify", "--log", bag, "--out", "runs/v/x.toml"],

@@ -36,6 +36,8 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
             "--out",
             "robot.toml",
             "--plot",
+            // The fixture's held-out part has one step per channel: refused without it.
+            "--force",
         ],
         dir.path(),
     );
@@ -46,8 +48,25 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: --force: channel=linear: too little excitation"),
+        "{err}"
+    );
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 3, "{stdout}");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("log measurement_period_s=0.020")),
+        "{stdout}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("interval channel=angular gain_2sigma=")),
+        "{stdout}"
+    );
+    assert!(lines.len() >= 3, "{stdout}");
     for (line, channel) in lines.iter().zip(["linear", "angular"]) {
         let keys: Vec<&str> = line
             .split(' ')
@@ -162,7 +181,14 @@ fn bad_logs_exit_1_with_one_line_and_write_nothing() {
             "/odom [nav_msgs/msg/Odometry]",
         ),
     ] {
-        let mut full = vec!["identify", "--out", "plant.toml", "--plot"];
+        let mut full = vec![
+            "identify",
+            "--command",
+            "effort",
+            "--out",
+            "plant.toml",
+            "--plot",
+        ];
         full.extend(args.iter().copied());
         let o = tuner(&full, dir.path());
         let err = String::from_utf8_lossy(&o.stderr);
@@ -172,4 +198,84 @@ fn bad_logs_exit_1_with_one_line_and_write_nothing() {
         assert!(!dir.path().join("plant.toml").exists(), "{args:?}");
         assert!(!dir.path().join("identify.svg").exists(), "{args:?}");
     }
+}
+
+#[test]
+fn a_csv_as_people_write_it_reads_with_the_csv_options() {
+    use crate::support::continuous;
+    let dir = tempfile::tempdir().unwrap();
+    let mut robot = continuous::Robot::new(continuous::TRUTH, pid_nostd::Twist::new(0.0, 0.0), 3);
+    let commands = continuous::steps(
+        30.0,
+        3,
+        pid_nostd::Twist::new(1.0, 1.0),
+        pid_nostd::Twist::new(0.0, 0.0),
+    );
+    let rows = continuous::open_loop(
+        &mut robot,
+        &continuous::grid(30.0, 50.0),
+        &commands,
+        0.002,
+        3,
+    );
+    let mut text = String::from("time [ms];cmd_lin;cmd_ang;v [m/s];w [rad/s]\n");
+    for r in &rows {
+        text.push_str(&format!(
+            "{};{};{};{};{}\n",
+            r.t * 1e3,
+            r.command.linear,
+            r.command.angular,
+            r.measured.linear,
+            r.measured.angular
+        ));
+    }
+    std::fs::write(dir.path().join("people.csv"), text).unwrap();
+    let o = tuner(
+        &[
+            "identify",
+            "--log",
+            "people.csv",
+            "--command",
+            "effort",
+            "--columns",
+            "t=time,command_linear=cmd_lin,command_angular=cmd_ang,measured_linear=v,measured_angular=w",
+        ],
+        dir.path(),
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let gain: f64 = stdout
+        .split_whitespace()
+        .find_map(|kv| kv.strip_prefix("gain="))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        stdout.starts_with("channel=linear model=fopdt "),
+        "{stdout}"
+    );
+    assert!((gain / 0.95 - 1.0).abs() < 0.03, "{stdout}");
+    assert!(
+        stdout.contains("log measurement_period_s=0.020000"),
+        "{stdout}"
+    );
+    let o = tuner(
+        &[
+            "identify",
+            "--log",
+            "people.csv",
+            "--command",
+            "effort",
+            "--columns",
+            "speed=v",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`speed` is not one of"));
 }

@@ -76,18 +76,35 @@ fn on_truth(gains: &str, preset: &str, dir: &Path) -> [f64; 2] {
 /// Identifies `log.csv` in `dir` as `model`, tunes on it and on `truth.toml`, and checks
 /// the identified gains on the truth against the truth's own gains.
 fn identified_gains_do_as_well(case: &str, preset: &str, model: &str, dir: &Path) {
-    let id = tuner(
-        &[
-            "identify",
-            "--log",
-            "log.csv",
-            "--model",
-            model,
-            "--out",
-            "identified.toml",
-        ],
-        dir,
-    );
+    // The Husky's log is its training route under a PI: the held-out 30 % barely turns,
+    // so its angular fit_percent is under --min-fit although the parameters are the
+    // truth's (identify_husky); --force writes it.
+    let mut args = vec![
+        "identify",
+        "--command",
+        "effort",
+        "--log",
+        "log.csv",
+        "--model",
+        model,
+        "--out",
+        "identified.toml",
+    ];
+    if model == "husky" {
+        args.push("--force");
+    }
+    let id = tuner(&args, dir);
+    // The robot has one actuator: the truth is tuned with the same [controller] section
+    // (command form, range, anti-windup, D filter) identify wrote, so both runs tune the
+    // loop the robot runs and differ only in the plant.
+    let identified = std::fs::read_to_string(dir.join("identified.toml")).unwrap();
+    let section = identified
+        .find("\n[controller]")
+        .map(|i| &identified[i..])
+        .expect("identify writes a [controller] section");
+    let mut truth = std::fs::read_to_string(dir.join("truth.toml")).unwrap();
+    truth.push_str(section);
+    std::fs::write(dir.join("truth.toml"), truth).unwrap();
     let fits: Vec<&str> = id
         .lines()
         .flat_map(|l| l.split(' '))

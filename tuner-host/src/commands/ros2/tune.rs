@@ -372,7 +372,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             episodes as f64 / wall_s.max(1e-9)
         ));
         text.push_str(&timing_line(&live.timing.summary(), settings.lockstep));
-        print_stdout(&text)?;
+        // On stderr: the verdict line stays the last line of stdout, as for `tune`.
+        eprint!("{text}");
     }
     Ok(code)
 }
