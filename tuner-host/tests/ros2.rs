@@ -339,7 +339,10 @@ fn a_killed_robot_stops_the_tuner_within_a_second_of_the_timeout_with_a_zero_com
         "{exited_after:?}"
     );
     // The limits line that starts every live run, then the one line of the failure.
-    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("limits: ")).collect();
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("limits: ") && !l.starts_with("live: "))
+        .collect();
     assert_eq!(lines.len(), 1, "{err}");
     assert!(lines[0].contains("/odom"), "{err}");
     // The episode did not finish: no bag.

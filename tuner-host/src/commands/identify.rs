@@ -156,7 +156,7 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         &format!(
             "{header}{}{}",
             id.toml,
-            controller_section(form, command_range(&log))
+            controller_section(form, actuator_range(args.model, &log))
         ),
     )
     .map_err(Failure::new)?;
@@ -188,6 +188,15 @@ fn probe_out(out: &Path) -> Result<(), Failure> {
         None => probe_writable_file(out),
     }
     .map_err(|e| Failure::usage(format!("--out {e}")))
+}
+
+/// The command range of the `[controller]` section: the Husky model's own effort range
+/// (its sides clamp at ±1, whatever the log reached), else the range the log shows.
+fn actuator_range(model: ModelKind, log: &Log) -> pid_nostd::Twist<f64> {
+    match model {
+        ModelKind::Husky => pid_nostd::Twist::new(1.0, 1.0),
+        _ => command_range(log),
+    }
 }
 
 /// The largest |command| on each channel: the range the robot was seen to take.

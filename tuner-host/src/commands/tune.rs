@@ -3,6 +3,7 @@
 
 mod setup;
 
+use crate::evaluation::fitness::Rerun;
 use crate::evaluation::objective::ObjectiveArgs;
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
@@ -361,14 +362,22 @@ pub fn command_with(
     };
     // A live run's winner, on the robot: what the summary, the report and the gains file
     // lead with.
+    let mut stopped_live = Vec::new();
     let ae_live = if live && !result.interrupted {
-        let mut on_robot = |route: &Route| match objective.rerun(&result.config, route) {
+        let mut on_robot = |route: &Route, name: &str| match objective.rerun(&result.config, route)
+        {
             Some(Ok(f)) => Ok(Some(f)),
-            Some(Err(e)) => Err(Failure::new(format!("the winner on the robot: {e}"))),
+            Some(Err(Rerun::Stopped(why))) => {
+                stopped_live.push(format!("the winner on the robot, {name} route: {why}"));
+                Ok(None)
+            }
+            Some(Err(Rerun::Failed(e))) => {
+                Err(Failure::new(format!("the winner on the robot: {e}")))
+            }
             None => Ok(None),
         };
-        let train = on_robot(&Route::train())?;
-        let test = on_robot(&Route::test())?;
+        let train = on_robot(&Route::train(), "train")?;
+        let test = on_robot(&Route::test(), "test")?;
         train.zip(test)
     } else {
         None
@@ -379,6 +388,12 @@ pub fn command_with(
         &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
         args.max_ms.unwrap_or(verdict::margins::DEFAULT_MAX_MS),
     );
+    // A winner the live safety stopped on the robot is not to be flashed, whatever the
+    // model says.
+    for why in stopped_live {
+        verdict.warnings.insert(0, why.clone());
+        verdict.do_not_flash.push(why);
+    }
     verdict.conclude(&retune_command(&settings.command));
     let refused = args.strict && !verdict.warnings.is_empty();
     // An offline run that ran to its end is written again byte for byte by its command and

@@ -31,9 +31,18 @@ pub trait Objective {
         &mut self,
         _config: &pid_nostd::DualPidConfig<f32>,
         _route: &plant_model::Route,
-    ) -> Option<Result<Fitness, String>> {
+    ) -> Option<Result<Fitness, Rerun>> {
         None
     }
+}
+
+/// Why the winner's re-run on the robot has no AE.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Rerun {
+    /// The live safety stopped it: the gains are not to be flashed (the verdict says so).
+    Stopped(String),
+    /// The robot could not run it (no odometry, DDS): the run fails.
+    Failed(String),
 }
 
 /// Any `FnMut(&[Genome]) -> Vec<Fitness>` is an objective (analytic test functions).

@@ -43,7 +43,15 @@ fn identify_out_makes_its_missing_folder_only_after_the_fit() {
     assert!(toml.contains("fopdt"), "{toml}");
     // A log that cannot be read leaves no folder behind.
     let o = tuner(
-        &["identify", "--log", "missing.csv", "--out", "new/x.toml"],
+        &[
+            "identify",
+            "--log",
+            "missing.csv",
+            "--command",
+            "effort",
+            "--out",
+            "new/x.toml",
+        ],
         dir.path(),
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));

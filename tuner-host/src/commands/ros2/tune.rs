@@ -12,7 +12,7 @@ use super::evaluate::timing_line;
 use super::limits::{limits_line, AccelLimits};
 use super::{end_failure, interrupt_flag, GraphArgs, LoopArgs};
 use crate::commands::tune::{self as offline, External, DEFAULT_SEED};
-use crate::evaluation::fitness::{config_for, fitness_of, UNFIT};
+use crate::evaluation::fitness::{config_for, fitness_of, Rerun, UNFIT};
 use crate::evaluation::objective::{FitnessKind, ObjectiveArgs, RouteSet};
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{Objective, ScalarKind};
@@ -238,20 +238,22 @@ impl Objective for LiveObjective {
         &mut self,
         config: &pid_nostd::DualPidConfig<f32>,
         route: &Route,
-    ) -> Option<Result<Fitness, String>> {
+    ) -> Option<Result<Fitness, Rerun>> {
         let ep = match self
             .robot
             .episode(self.scalar, config, route, false, &self.stop, &mut ())
         {
             Ok(ep) => ep,
-            Err(e) => return Some(Err(format!("invalid configuration: {e:?}"))),
+            Err(e) => return Some(Err(Rerun::Failed(format!("invalid configuration: {e:?}")))),
         };
         Some(match (&ep.end, &ep.report) {
             (End::Completed, Some(report)) => Ok(fitness_of(report)),
-            (End::Aborted(why), _) => Err(format!(
-                "aborted by the live safety ({why}): do not flash these gains"
-            )),
-            (end, _) => Err(format!("the episode did not finish: {end:?}")),
+            (End::Aborted(why), _) => Err(Rerun::Stopped(format!(
+                "aborted by the live safety ({why})"
+            ))),
+            (end, _) => Err(Rerun::Failed(format!(
+                "the episode did not finish: {end:?}"
+            ))),
         })
     }
 }
