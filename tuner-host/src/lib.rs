@@ -50,3 +50,5 @@ pub mod ros2;
 pub mod cli;
 
 pub mod failure;
+/// Routes of the user's own (`--routes FILE`).
+pub mod routes;

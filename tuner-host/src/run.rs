@@ -5,7 +5,7 @@ use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::genome::{Fitness, Genome};
 use crate::search::{self, Generation, Limits, Optimizer, SearchOutcome, Selection};
 use pid_nostd::DualPidConfig;
-use plant_model::Route;
+
 use std::sync::atomic::AtomicBool;
 
 /// Everything that determines a run's result (and nothing that does not, such as the
@@ -104,8 +104,8 @@ fn report(closed_loop: &ClosedLoop, outcome: SearchOutcome) -> RunResult {
     let config = closed_loop.config_for(&outcome.best);
     // Reported AEs are always from rest, so `tuner-host evaluate` and the firmware
     // reproduce them bit for bit, whatever `--carry-over` did during training.
-    let ae_train = closed_loop.fitness_from_rest(&config, &Route::train());
-    let ae_test = closed_loop.fitness_from_rest(&config, &Route::test());
+    let ae_train = closed_loop.fitness_from_rest(&config, &crate::routes::train());
+    let ae_test = closed_loop.fitness_from_rest(&config, &crate::routes::test());
     RunResult {
         history: outcome.history,
         best: outcome.best,

@@ -22,7 +22,7 @@ use crate::genome::{Channel, Fitness};
 use crate::search::classical::{Classical, ExperimentSettings, Rule};
 use crate::search::optimizer::Optimizer;
 use pid_nostd::{DualPidConfig, Twist};
-use plant_model::{AnyPlant, Husky, Route, Sample};
+use plant_model::{AnyPlant, Husky, Sample};
 
 /// Samples in "the last second of a step" (50 Hz).
 const LAST_SECOND_SAMPLES: usize = 50;
@@ -107,7 +107,10 @@ pub fn judge(
     let mut misses: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
     let mut steps = [0_usize; 2];
     let mut ours = Vec::new();
-    for (name, route) in [("train", Route::train()), ("test", Route::test())] {
+    for (name, route) in [
+        ("train", crate::routes::train()),
+        ("test", crate::routes::test()),
+    ] {
         let Ok((report, samples)) = closed_loop.step_response(config, &route) else {
             verdict
                 .warnings
@@ -236,8 +239,8 @@ fn baseline(verdict: &mut Verdict, closed_loop: &ClosedLoop, ours: &[Fitness], c
     // The step tests (two, more on a slow or integrating plant) and the rule's episode.
     let evaluations = rule.experiment_evaluations() + 1;
     let simc = closed_loop.config_for(&rule.genome());
-    let train = closed_loop.fitness_from_rest(&simc, &Route::train());
-    let test = closed_loop.fitness_from_rest(&simc, &Route::test());
+    let train = closed_loop.fitness_from_rest(&simc, &crate::routes::train());
+    let test = closed_loop.fitness_from_rest(&simc, &crate::routes::test());
     verdict.baseline = Some((train, test));
     let (Some(our_train), Some(our_test)) = (ours.first(), ours.get(1)) else {
         return;

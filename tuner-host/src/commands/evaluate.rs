@@ -26,8 +26,8 @@ impl RouteName {
     /// The route itself.
     pub fn route(self) -> Route {
         match self {
-            RouteName::Train => Route::train(),
-            RouteName::Test => Route::test(),
+            RouteName::Train => crate::routes::train(),
+            RouteName::Test => crate::routes::test(),
         }
     }
 
@@ -74,6 +74,11 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let file = emit::Form::of(&args.gains)
         .parse(&text)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    // The file's own routes, if it has them, are what `--route train|test` names.
+    let routes = file
+        .tuned_routes()
+        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    crate::routes::install(routes);
     let plant_name = match args.plant {
         Some(p) => p,
         None => PlantName::from_name(&file.plant).ok_or_else(|| {

@@ -9,6 +9,7 @@ use crate::evaluation::{ClosedLoop, Evaluator, Objective, ScalarKind};
 use crate::failure::{print_stdout, Failure};
 use crate::outputs::atomic::{self as output, Durability};
 use crate::outputs::{emit, report, run_files};
+use crate::routes::Routes;
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
 use crate::search::{Algorithm, Init, Limits, SearchBox};
@@ -61,6 +62,10 @@ pub struct TuneArgs {
     /// TOML file with the preset's parameters (unknown keys are errors).
     #[arg(long, value_name = "FILE.toml")]
     pub plant_config: Option<PathBuf>,
+    /// TOML file with a `train` and a `test` route of your own, replacing the paper's
+    /// (docs/routes.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub routes: Option<PathBuf>,
     /// Seed of every random choice of the run.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -176,6 +181,10 @@ pub fn command_with(
         }
     }
     let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+    let own_routes = args.routes.as_deref().map(Routes::load).transpose()?;
+    if let Some(routes) = &own_routes {
+        crate::routes::install(routes.clone());
+    }
     let out = args.out.clone().unwrap_or_else(|| {
         let name = if is_ep {
             format!("exp{experiment}")
@@ -285,7 +294,7 @@ pub fn command_with(
             own = if args.objective.is_paper() {
                 Box::new(Evaluator::new(
                     plant,
-                    Route::train(),
+                    crate::routes::train(),
                     args.scalar,
                     args.carry_over,
                 ))
@@ -323,7 +332,7 @@ pub fn command_with(
                 // and only when the bar is drawn.
                 if !bar.is_hidden() {
                     let config = reporter.config_for(&generation.best);
-                    let ae = reporter.fitness_from_rest(&config, &Route::train());
+                    let ae = reporter.fitness_from_rest(&config, &crate::routes::train());
                     bar.set_message(format!("linear={:.4} angular={:.4}", ae.linear, ae.angular));
                 }
             },
@@ -343,17 +352,20 @@ pub fn command_with(
             Some(Err(e)) => Err(Failure::new(format!("the winner on the robot: {e}"))),
             None => Ok(None),
         };
-        let train = on_robot(&Route::train())?;
-        let test = on_robot(&Route::test())?;
+        let train = on_robot(&crate::routes::train())?;
+        let test = on_robot(&crate::routes::test())?;
         train.zip(test)
     } else {
         None
     };
-    let verdict = verdict::judge(
+    let mut verdict = verdict::judge(
         &reporter,
         &result.config,
         &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
     );
+    if let Some(routes) = &own_routes {
+        verdict.notes.extend(routes.notes(&plant));
+    }
     let refused = args.strict && !verdict.warnings.is_empty();
     // An offline run that ran to its end is written again byte for byte by its command and
     // seed (in report.md): its files are renamed into place unsynced, unless it took a
@@ -388,6 +400,8 @@ pub fn command_with(
         if args.plant_config.is_some() {
             file.plant_params = plant.to_words().to_vec();
         }
+        // Likewise the routes of the user's own (`ROUTES`), which `evaluate` replays.
+        file.routes = own_routes.as_ref().map_or_else(Vec::new, Routes::to_words);
         run_files::write_gains(path, &file).map_err(Failure::new)?;
     }
     if !args.quiet {

@@ -130,7 +130,7 @@ impl ObjectiveArgs {
         if self.is_paper() {
             return Ok(Box::new(Evaluator::new(
                 *plant,
-                Route::train(),
+                crate::routes::train(),
                 scalar,
                 false,
             )));
@@ -176,7 +176,7 @@ impl RouteSet {
     /// The routes.
     pub fn routes(self) -> Vec<Route> {
         match self {
-            RouteSet::Train => vec![Route::train()],
+            RouteSet::Train => vec![crate::routes::train()],
             RouteSet::Dynamic(n) => (0..u64::from(n))
                 .map(|i| Route::dynamic(DYNAMIC_ROUTE_SEED + i, &DynamicRouteConfig::default()))
                 .collect(),
@@ -338,7 +338,7 @@ pub fn unseen_variant_ae(
     let plants = (0..count as u64)
         .map(|i| variant(nominal, UNSEEN_VARIANT_SEED + i))
         .collect::<Option<Vec<_>>>()?;
-    let test = Route::test();
+    let test = crate::routes::test();
     let scores: Vec<Fitness> = plants
         .par_iter()
         .map(|p| score(FitnessKind::Ae, scalar, config, p, &test))

@@ -105,6 +105,7 @@ mod tests {
         };
         angular.derivative_on = DerivativeOn::Error;
         GainsFile {
+            routes: Vec::new(),
             provenance: Provenance {
                 command: "tuner-host --experiment 3 --emit gains.rs".into(),
                 experiment: 3,

@@ -63,7 +63,7 @@ pub fn write_run_figures(
         durability,
         &ae_svg(&result.history, result.selection)?,
     )?;
-    let (train_route, test_route) = (Route::train(), Route::test());
+    let (train_route, test_route) = (crate::routes::train(), crate::routes::test());
     let response = |route: &Route| {
         closed_loop
             .step_response(&result.config, route)

@@ -8,7 +8,7 @@ use crate::evaluation::ClosedLoop;
 use crate::genome::{Channel, Fitness};
 use crate::run::{RunResult, RunSettings};
 use crate::verdict::Verdict;
-use plant_model::{EpisodeReport, Route};
+use plant_model::EpisodeReport;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -194,7 +194,10 @@ pub fn write(
         plot::write_run_figures(dir, durability, closed_loop, run.result)?;
     }
     let mut steps = Vec::new();
-    for (name, route) in [("train", Route::train()), ("test", Route::test())] {
+    for (name, route) in [
+        ("train", crate::routes::train()),
+        ("test", crate::routes::test()),
+    ] {
         // An invalid best configuration cannot reach here (the run built it); its report
         // would simply have no step rows.
         if let Ok((report, _)) = closed_loop.step_response(&run.result.config, &route) {

@@ -8,7 +8,7 @@ use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
 use crate::verdict::Verdict;
-use plant_model::{Route, Sample};
+use plant_model::Sample;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -65,6 +65,7 @@ pub fn gains_file(
         },
         plant: plant.to_string(),
         plant_params: Vec::new(),
+        routes: Vec::new(),
         scalar: settings.scalar,
         ae_train: result.ae_train,
         ae_test: result.ae_test,
@@ -246,8 +247,8 @@ pub fn write_outputs(
         ),
     )?;
     for (name, route) in [
-        ("step_train.csv", Route::train()),
-        ("step_test.csv", Route::test()),
+        ("step_train.csv", crate::routes::train()),
+        ("step_test.csv", crate::routes::test()),
     ] {
         // The best config was already built once, so a ConfigError cannot happen here;
         // writing an empty response would still be honest about it.

@@ -29,6 +29,7 @@ mod identify_husky;
 mod identify_recovery;
 mod lanes_isa;
 mod plot;
+mod routes;
 mod simc_integrating;
 mod support;
 mod verdict;

@@ -75,6 +75,11 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
     robot.set_controller(plant.controller_setup());
     eprintln!("{}", robot.limits_line());
+    // The file's own routes, if it has them, are what `--route train|test` names.
+    crate::routes::install(
+        file.tuned_routes()
+            .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?,
+    );
     let route = args.route.route();
     let mut samples = Vec::with_capacity(route.len());
     let mut episode = robot

@@ -58,6 +58,10 @@ pub struct TuneArgs {
     /// `identify`): the command form and limits the robot is driven with.
     #[arg(long, value_name = "FILE.toml")]
     pub plant_config: Option<PathBuf>,
+    /// TOML file with a `train` and a `test` route of your own (docs/routes.md): the
+    /// robot is driven along these instead of the paper's.
+    #[arg(long, value_name = "FILE.toml")]
+    pub routes: Option<PathBuf>,
     /// Seed of every random choice of the run.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -146,7 +150,7 @@ impl LiveObjective {
         let Ok(mut episode) = self.robot.episode(
             self.scalar,
             &config,
-            &Route::train(),
+            &crate::routes::train(),
             record,
             &self.stop,
             &mut (),
@@ -302,6 +306,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         mutation: args.mutation,
         plant: args.plant,
         plant_config: args.plant_config.clone(),
+        routes: args.routes.clone(),
         seed: args.seed,
         elitist: args.elitist,
         carry_over: false,

@@ -101,6 +101,27 @@ fn write_loop(out: &mut String, name: &str, config: &PidConfig<f32>) {
     let _ = writeln!(out, "    }},");
 }
 
+/// The opening line of `GAINS_ROUTES` (`--routes`; see `Routes::to_words`).
+const ROUTES_OPEN: &str = "static const uint32_t GAINS_ROUTES[] = {";
+
+/// `GAINS_ROUTES` and its length, when the run had routes of the user's own.
+fn write_routes(out: &mut String, file: &GainsFile) {
+    if file.routes.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "/* The routes the gains were tuned (train) and tested on (--routes): the train route's\n   segment count, then per segment its duration (s), linear and angular setpoint as\n   float bits and its shape (0 step, 1 ramp). */"
+    );
+    let _ = writeln!(out, "{ROUTES_OPEN}");
+    for (i, &word) in file.routes.iter().enumerate() {
+        let comment = crate::routes::Routes::word_comment(&file.routes, i);
+        let _ = writeln!(out, "    {word:#010x}u, /* {comment} */");
+    }
+    let _ = writeln!(out, "}};");
+    let _ = writeln!(out, "#define GAINS_ROUTES_LEN {}u", file.routes.len());
+}
+
 /// The header's text. Deterministic: the same `GainsFile` gives the same bytes. Only for
 /// an `f32` file (the caller refuses `--emit gains.h` with I16F16).
 pub fn render_c(file: &GainsFile) -> String {
@@ -142,6 +163,7 @@ pub fn render_c(file: &GainsFile) -> String {
             file.plant_params.len()
         );
     }
+    write_routes(&mut out, file);
     let _ = writeln!(
         out,
         "/* The whole controller setup the gains were tuned with: pass it to dual_pid_init(). */"
@@ -254,6 +276,7 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
     let file = GainsFile {
         provenance,
         plant_params: plant_params(text, PLANT_PARAMS_OPEN, "    ", "};")?,
+        routes: plant_params(text, ROUTES_OPEN, "    ", "};")?,
         plant,
         scalar: ScalarKind::F32,
         ae_train,

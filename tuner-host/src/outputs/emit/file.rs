@@ -33,6 +33,10 @@ pub struct GainsFile {
     /// (`PLANT_PARAMS`, read back by `AnyPlant::from_words`); empty for the defaults, and
     /// then the file has no `PLANT_PARAMS`.
     pub plant_params: Vec<u32>,
+    /// The run's routes when they were the user's own (`--routes`), as
+    /// [`crate::routes::Routes::to_words`] writes them (`ROUTES`); empty for the paper's,
+    /// and then the file has no `ROUTES`.
+    pub routes: Vec<u32>,
     /// The number type the controller was tuned (and must run) with; it sets the type of
     /// `LINEAR`, `ANGULAR` and `CONFIG`.
     pub scalar: ScalarKind,
@@ -68,6 +72,19 @@ impl GainsFile {
         }
         plant_model::AnyPlant::from_words(&self.plant, &self.plant_params)
             .map_err(|e| ParseError(format!("PLANT_PARAMS: {e}")))
+    }
+}
+
+impl GainsFile {
+    /// The routes the gains were tuned on: the file's `ROUTES`, or the paper's without.
+    ///
+    /// # Errors
+    /// `ROUTES` words that do not make two valid routes (named).
+    pub fn tuned_routes(&self) -> Result<crate::routes::Routes, ParseError> {
+        if self.routes.is_empty() {
+            return Ok(crate::routes::Routes::paper());
+        }
+        crate::routes::Routes::from_words(&self.routes).map_err(ParseError)
     }
 }
 

@@ -1,7 +1,9 @@
 //! Reading a gains file back, strictly.
 
 use super::file::{GainsFile, ParseError, Provenance};
-use super::render::{literal, render, type_name, HEADER, I16F16_PATH, PLANT_PARAMS_OPEN};
+use super::render::{
+    literal, render, type_name, HEADER, I16F16_PATH, PLANT_PARAMS_OPEN, ROUTES_OPEN,
+};
 use crate::evaluation::ScalarKind;
 use crate::genome::Fitness;
 use pid_nostd::fixed::types::I16F16;
@@ -312,6 +314,7 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
     let file = GainsFile {
         provenance,
         plant_params: plant_params(text, PLANT_PARAMS_OPEN, "    ", "];")?,
+        routes: plant_params(text, ROUTES_OPEN, "    ", "];")?,
         plant,
         scalar: kind,
         ae_train,

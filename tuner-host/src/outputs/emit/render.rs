@@ -183,6 +183,28 @@ fn write_plant_params(out: &mut String, file: &GainsFile) {
     let _ = writeln!(out, "];");
 }
 
+/// The opening line of `ROUTES`; one word a line follows, then `];`.
+pub(super) const ROUTES_OPEN: &str = "pub const ROUTES: &[u32] = &[";
+
+/// `ROUTES`, when the run had routes of the user's own (`--routes`).
+fn write_routes(out: &mut String, file: &GainsFile) {
+    if file.routes.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "/// The routes the gains were tuned (train) and tested on (`--routes`), for\n\
+         /// `tuner_host::routes::Routes::from_words`: the train route's segment count, then\n\
+         /// per segment its duration (s), linear and angular setpoint as `f32` bits and shape."
+    );
+    let _ = writeln!(out, "{ROUTES_OPEN}");
+    for (i, &word) in file.routes.iter().enumerate() {
+        let comment = crate::routes::Routes::word_comment(&file.routes, i);
+        let _ = writeln!(out, "    {word:#010x}, // {comment}");
+    }
+    let _ = writeln!(out, "];");
+}
+
 /// The file's text. Deterministic: the same `GainsFile` gives the same bytes.
 pub fn render(file: &GainsFile) -> String {
     let c = &file.config;
@@ -208,6 +230,7 @@ pub fn render(file: &GainsFile) -> String {
     );
     let _ = writeln!(out, "pub const PLANT: &str = {:?};", file.plant);
     write_plant_params(&mut out, file);
+    write_routes(&mut out, file);
     let _ = writeln!(out, "/// Gains of the linear-velocity loop.");
     let _ = writeln!(
         out,
