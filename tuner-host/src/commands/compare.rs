@@ -74,6 +74,9 @@ pub struct CompareArgs {
     /// TOML file with the preset's parameters.
     #[arg(long, value_name = "FILE.toml")]
     pub plant_config: Option<PathBuf>,
+    /// TOML file with a `train` and a `test` route of your own (docs/routes.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub routes: Option<PathBuf>,
     /// Number of seeds (1..=N) each algorithm is run with.
     #[arg(long, value_name = "N", default_value_t = 5,
           value_parser = clap::value_parser!(u64).range(1..=1000))]
@@ -377,6 +380,14 @@ pub fn write(
 /// # Errors
 /// Bad options, or an output that could not be written.
 pub fn command(args: &CompareArgs) -> Result<u8, Failure> {
+    if let Some(path) = &args.routes {
+        let routes = crate::routes::Routes::load(path)?;
+        let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+        for note in routes.notes(&plant) {
+            eprintln!("note: {note}");
+        }
+        crate::routes::install(routes);
+    }
     output::probe_output_dir(&args.out).map_err(|e| Failure::usage(format!("--out {e}")))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)

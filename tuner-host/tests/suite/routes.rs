@@ -168,3 +168,31 @@ fn a_setpoint_the_plant_cannot_reach_gets_a_note() {
     let o = tune(d, "near.rs", &["--routes", "near.toml"]);
     assert!(note(&o).is_empty(), "{:?}", note(&o));
 }
+
+#[test]
+fn compare_runs_on_the_routes_file_and_refuses_a_bad_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("routes.toml"), ROUTES).unwrap();
+    let compare = |out: &str, extra: &[&str]| {
+        let mut args = vec![
+            "compare", "--plant", "fopdt", "--seeds", "1", "--budget", "40", "--out", out,
+        ];
+        args.extend_from_slice(extra);
+        run(&args, d)
+    };
+    let o = compare("own", &["--routes", "routes.toml"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = compare("paper", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = |out: &str| std::fs::read_to_string(d.join(out).join("compare.md")).unwrap();
+    assert_ne!(md("own"), md("paper"));
+    std::fs::write(
+        d.join("bad.toml"),
+        ROUTES.replacen("linear = 1.0", "linear = \"fast\"", 1),
+    )
+    .unwrap();
+    let o = compare("bad", &["--routes", "bad.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!d.join("bad").exists());
+}
