@@ -219,7 +219,3 @@ pub fn test() -> Route {
     ACTIVE.get().map_or_else(Route::test, |r| r.test.clone())
 }
 
-/// Whether routes of the user's own were installed.
-pub fn installed() -> Option<&'static Routes> {
-    ACTIVE.get()
-}

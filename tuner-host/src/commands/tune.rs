@@ -358,11 +358,12 @@ pub fn command_with(
     } else {
         None
     };
-    let mut verdict = verdict::judge(
-        &reporter,
-        &result.config,
-        &baseline_command(args.plant, args.plant_config.as_deref(), args.scalar),
-    );
+    let mut baseline = baseline_command(args.plant, args.plant_config.as_deref(), args.scalar);
+    // The baseline the verdict names was measured on the same routes.
+    if let Some(path) = &args.routes {
+        baseline.push_str(&format!(" --routes {}", path.display()));
+    }
+    let mut verdict = verdict::judge(&reporter, &result.config, &baseline);
     if let Some(routes) = &own_routes {
         verdict.notes.extend(routes.notes(&plant));
     }

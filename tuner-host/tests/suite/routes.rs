@@ -196,3 +196,22 @@ fn compare_runs_on_the_routes_file_and_refuses_a_bad_one() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!d.join("bad").exists());
 }
+
+#[test]
+fn the_words_give_back_the_routes_and_refuse_what_to_words_never_writes() {
+    use tuner_host::routes::Routes;
+    let routes = Routes::parse(ROUTES).unwrap();
+    let words = routes.to_words();
+    // The train count, then four words for each of the five segments.
+    assert_eq!(words.len(), 21);
+    assert_eq!(Routes::from_words(&words).unwrap(), routes);
+    let mut bad = words.clone();
+    bad[4] = 7;
+    assert!(Routes::from_words(&bad).unwrap_err().contains("shape 7"));
+    assert!(Routes::from_words(&words[..6]).is_err());
+    assert!(Routes::from_words(&[]).is_err());
+    // A train count beyond the segments.
+    let mut bad = words.clone();
+    bad[0] = 9;
+    assert!(Routes::from_words(&bad).is_err());
+}
