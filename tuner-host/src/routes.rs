@@ -2,11 +2,13 @@
 //! route, each a list of setpoint segments, that replace the paper's two routes for the
 //! whole run (docs/routes.md).
 //!
-//! The run's routes are installed once per process ([`install`]) and read back by
-//! [`train`] and [`test`] wherever the paper's `Route::train()` / `Route::test()` were
-//! used: the objective, the from-rest re-measurement, the verdict, the report, the plots
-//! and `evaluate`. Threading them as a value through all of those (the `Copy`
-//! `ClosedLoop` among them) would touch every output module for one optional setting.
+//! The run's routes are installed once per process
+//! ([`install`](crate::routes::install)) and read back by
+//! [`train`](crate::routes::train) and [`test`](crate::routes::test) wherever the paper's
+//! `Route::train()` / `Route::test()` were used: the objective, the from-rest
+//! re-measurement, the verdict, the report, the plots and `evaluate`. Threading them as a
+//! value through all of those (the `Copy` `ClosedLoop` among them) would touch every
+//! output module for one optional setting.
 
 use crate::failure::Failure;
 use plant_model::route::{Segment, Shape};
@@ -218,4 +220,3 @@ pub fn train() -> Route {
 pub fn test() -> Route {
     ACTIVE.get().map_or_else(Route::test, |r| r.test.clone())
 }
-
