@@ -16,7 +16,7 @@ use crate::evaluation::fitness::{config_for, fitness_of, Rerun, UNFIT};
 use crate::evaluation::objective::{FitnessKind, ObjectiveArgs, RouteSet};
 use crate::evaluation::plants::{self, PlantName};
 use crate::evaluation::{Objective, ScalarKind};
-use crate::failure::{print_stdout, Failure};
+use crate::failure::Failure;
 use crate::genome::{Channel, Fitness, Genome};
 use crate::outputs::atomic as output;
 use crate::outputs::emit;
@@ -60,6 +60,10 @@ pub struct TuneArgs {
     /// `identify`): the command form and limits the robot is driven with.
     #[arg(long, value_name = "FILE.toml")]
     pub plant_config: Option<PathBuf>,
+    /// TOML file with a `train` and a `test` route of your own (docs/routes.md): the
+    /// robot is driven along these instead of the paper's.
+    #[arg(long, value_name = "FILE.toml")]
+    pub routes: Option<PathBuf>,
     /// Seed of every random choice of the run.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -148,7 +152,7 @@ impl LiveObjective {
         let Ok(mut episode) = self.robot.episode(
             self.scalar,
             &config,
-            &Route::train(),
+            &crate::routes::train(),
             record,
             &self.stop,
             &mut (),
@@ -320,6 +324,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         mutation: args.mutation,
         plant: args.plant,
         plant_config: args.plant_config.clone(),
+        routes: args.routes.clone(),
         seed: args.seed,
         elitist: args.elitist,
         carry_over: false,
