@@ -4,6 +4,8 @@
 //! Ctrl-C. Every way out of a live command leaves a zero command as the last one sent.
 
 pub mod evaluate;
+mod fleet;
+mod live_objective;
 mod options;
 pub mod robot;
 pub mod tune;
@@ -11,7 +13,8 @@ pub mod tune;
 pub use options::{GraphArgs, LoopArgs, RobotProfile};
 
 use crate::failure::Failure;
-use crate::ros2::live::{self, End, Episode, Robot};
+use crate::ros2::link::Topics;
+use crate::ros2::live::{self, End, Episode};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -57,8 +60,7 @@ fn interrupt_flag() -> Arc<AtomicBool> {
 }
 
 /// The failure for an episode that ended the run, or `None` if the run can go on.
-fn end_failure(end: &End, robot: &Robot) -> Option<Failure> {
-    let topics = robot.topics();
+fn end_failure(end: &End, topics: &Topics) -> Option<Failure> {
     match end {
         End::Completed | End::Aborted => None,
         End::Timeout => Some(Failure::new(format!(

@@ -14,11 +14,13 @@
 //! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`;
 //! - [`timing`]: latency and period jitter per episode;
 //! - [`bag`]: episodes recorded as ROS 2 bags (MCAP) that `identify` reads;
+//! - [`fleet`]: several robots in one run, a thread each;
 //! - [`robot`]: `ros2 robot`, a plant-model preset served as a ROS 2 robot.
 //!
 //! The command line (options, exit codes) is `crate::commands::ros2`.
 
 pub mod bag;
+pub mod fleet;
 pub mod link;
 pub mod live;
 pub mod msg;

@@ -1,7 +1,7 @@
 //! `tuner-host ros2 evaluate`: an emitted gains file on the live robot, printed as
 //! `tuner-host evaluate` prints it, then the loop's timing.
 
-use super::{end_failure, interrupt_flag, write_log, GraphArgs, LoopArgs};
+use super::{end_failure, fleet, interrupt_flag, write_log, GraphArgs, LoopArgs};
 use crate::commands::evaluate::{report_text, RouteName};
 use crate::evaluation::ScalarKind;
 use crate::failure::{print_stdout, Failure};
@@ -29,6 +29,10 @@ pub struct EvaluateArgs {
     /// Number type of the controller (default: the file's).
     #[arg(long, value_enum)]
     pub scalar: Option<ScalarKind>,
+    /// With several `--namespace`s: robot faults after which a robot is dropped.
+    #[arg(long, value_name = "N", default_value_t = 3,
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub max_robot_failures: u32,
     /// Where the robot is.
     #[command(flatten)]
     pub graph: GraphArgs,
@@ -56,7 +60,16 @@ pub fn timing_line(t: &TimingSummary, lockstep: bool) -> String {
 /// Bad options or gains file, DDS failed, the odometry stopped, the episode was aborted
 /// or interrupted, or an output cannot be written.
 pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
-    let topics = args.graph.topics()?;
+    let mut robots = args.graph.fleet_topics()?;
+    if robots.len() > 1 {
+        for (flag, given) in [("--log", args.log.is_some()), ("--csv", args.csv.is_some())] {
+            if given {
+                return Err(Failure::usage(format!(
+                    "{flag} with several --namespace: record one robot at a time"
+                )));
+            }
+        }
+    }
     let settings = args.drive.settings()?;
     let text = std::fs::read_to_string(&args.gains)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
@@ -72,6 +85,20 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let plant = file
         .tuned_plant()
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    if robots.len() > 1 {
+        let mut fleet = fleet::connect(
+            robots,
+            settings,
+            plant.controller_setup(),
+            scalar,
+            args.max_robot_failures,
+            &stop,
+        )?;
+        return fleet::evaluate_many(&mut fleet, &file.config, args.route);
+    }
+    let Some((_, topics)) = robots.pop() else {
+        return Err(Failure::usage("no robot given"));
+    };
     let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
     robot.set_controller(plant.controller_setup());
     eprintln!("{}", robot.limits_line());
@@ -92,7 +119,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
                 args.gains.display()
             ))
         })?;
-    if let Some(f) = end_failure(&episode.end, &robot) {
+    if let Some(f) = end_failure(&episode.end, robot.topics()) {
         return Err(f);
     }
     // The episode finished (completed or aborted): its log and step response are written.

@@ -37,9 +37,10 @@ pub struct GraphArgs {
     /// DDS domain id (default: `ROS_DOMAIN_ID`, else 0).
     #[arg(long, value_name = "N")]
     pub domain_id: Option<u16>,
-    /// Namespace of the robot's topics (default `/`, or the `--robot`'s).
+    /// Namespace of the robot's topics (default `/`, or the `--robot`'s). `ros2 tune`
+    /// and `ros2 evaluate` take it once per robot of a fleet (docs/fleet.md).
     #[arg(long, value_name = "NS")]
-    pub namespace: Option<String>,
+    pub namespace: Vec<String>,
     /// A known robot: sets namespace, command type and odometry topic.
     #[arg(long, value_enum)]
     pub robot: Option<RobotProfile>,
@@ -60,6 +61,43 @@ impl GraphArgs {
     /// # Errors
     /// A usage failure for a domain id out of range (`--domain-id` or `ROS_DOMAIN_ID`).
     pub fn topics(&self) -> Result<Topics, Failure> {
+        match self.namespace.as_slice() {
+            [] => self.topics_in(None),
+            [one] => self.topics_in(Some(one)),
+            [_, second, ..] => Err(Failure::usage(format!(
+                "--namespace {second}: this command serves one robot; give --namespace once"
+            ))),
+        }
+    }
+
+    /// Each robot's namespace and topics, in the order given (one robot without
+    /// `--namespace`). Defined in `ros2/fleet.rs`'s terms: a fleet shares the domain.
+    ///
+    /// # Errors
+    /// As [`GraphArgs::topics`], or a namespace given twice.
+    pub fn fleet_topics(&self) -> Result<Vec<(String, Topics)>, Failure> {
+        if self.namespace.is_empty() {
+            let t = self.topics_in(None)?;
+            return Ok(vec![(self.namespace_or_default(None), t)]);
+        }
+        let mut all: Vec<(String, Topics)> = Vec::new();
+        for ns in &self.namespace {
+            if all.iter().any(|(n, _)| n == ns) {
+                return Err(Failure::usage(format!("--namespace {ns}: given twice")));
+            }
+            all.push((ns.clone(), self.topics_in(Some(ns))?));
+        }
+        Ok(all)
+    }
+
+    fn namespace_or_default(&self, namespace: Option<&String>) -> String {
+        namespace
+            .cloned()
+            .or_else(|| self.robot.map(|r| r.namespace().to_string()))
+            .unwrap_or_else(|| "/".to_string())
+    }
+
+    fn topics_in(&self, namespace: Option<&String>) -> Result<Topics, Failure> {
         let domain_id = match self.domain_id {
             Some(d) => d,
             None => match std::env::var("ROS_DOMAIN_ID") {
@@ -74,11 +112,7 @@ impl GraphArgs {
                 "domain id {domain_id}: must be 0..={MAX_DOMAIN_ID}"
             )));
         }
-        let namespace = self
-            .namespace
-            .clone()
-            .or_else(|| self.robot.map(|r| r.namespace().to_string()))
-            .unwrap_or_else(|| "/".to_string());
+        let namespace = self.namespace_or_default(namespace);
         if !namespace.starts_with('/') {
             return Err(Failure::usage(format!(
                 "--namespace {namespace}: must start with /"

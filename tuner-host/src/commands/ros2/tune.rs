@@ -9,23 +9,20 @@
 //! gains, live AE, how it ended, timing) and `--log DIR` one bag per finished episode.
 
 use super::evaluate::timing_line;
+use super::fleet::{self, FleetArgs};
+use super::live_objective::{LiveObjective, Spread, EPISODE_HEADER};
 use super::{end_failure, interrupt_flag, GraphArgs, LoopArgs};
 use crate::commands::tune::{self as offline, External, DEFAULT_SEED};
-use crate::evaluation::fitness::{config_for, fitness_of, UNFIT};
 use crate::evaluation::objective::{FitnessKind, ObjectiveArgs, RouteSet};
 use crate::evaluation::plants::{self, PlantName};
-use crate::evaluation::{Objective, ScalarKind};
+use crate::evaluation::ScalarKind;
 use crate::failure::{print_stdout, Failure};
-use crate::genome::{Channel, Fitness, Genome};
 use crate::outputs::atomic as output;
 use crate::outputs::emit;
-use crate::ros2::live::{End, Robot};
 use crate::ros2::timing::Timing;
 use crate::search::ep::Mutation;
 use crate::search::Algorithm;
-use plant_model::{AnyPlant, Route};
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 /// Options of `ros2 tune`.
@@ -74,7 +71,8 @@ pub struct TuneArgs {
     /// Also draw the tuner's figures into the output directory.
     #[arg(long)]
     pub plot: bool,
-    /// Record every finished episode as `DIR/episode-NNNN.mcap`.
+    /// Record every finished episode as `DIR/episode-NNNN.mcap` (several robots:
+    /// `DIR/<robot>/episode-NNNN.mcap`).
     #[arg(long, value_name = "DIR")]
     pub log: Option<PathBuf>,
     /// No progress bar and no tables on stdout.
@@ -83,6 +81,9 @@ pub struct TuneArgs {
     /// Make any warning of the verdict on the winner an error (exit 1, no gains file).
     #[arg(long)]
     pub strict: bool,
+    /// Several robots (`--namespace` more than once): how candidates are spread.
+    #[command(flatten)]
+    pub fleet: FleetArgs,
     /// Where the robot is.
     #[command(flatten)]
     pub graph: GraphArgs,
@@ -91,169 +92,14 @@ pub struct TuneArgs {
     pub drive: LoopArgs,
 }
 
-/// Columns of `episodes.csv`.
-const EPISODE_HEADER: [&str; 17] = [
-    "episode",
-    "generation",
-    "kp_linear",
-    "ki_linear",
-    "kd_linear",
-    "kp_angular",
-    "ki_angular",
-    "kd_angular",
-    "ae_linear",
-    "ae_angular",
-    "end",
-    "limited",
-    "latency_median_ms",
-    "latency_max_ms",
-    "period_median_ms",
-    "period_max_ms",
-    "jitter_max_ms",
-];
-
-/// Candidates scored by live episodes, one at a time.
-struct LiveObjective {
-    robot: Robot,
-    plant: AnyPlant,
-    scalar: ScalarKind,
-    log_dir: Option<PathBuf>,
-    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    /// Rows of `episodes.csv`.
-    rows: Vec<Vec<String>>,
-    generation: usize,
-    /// What ended the run, if an episode did.
-    fatal: Option<End>,
-    /// A bag that could not be written.
-    log_error: Option<Failure>,
-    complete: bool,
-    timing: Timing,
-}
-
-const UNFIT_PAIR: Fitness = Fitness {
-    linear: UNFIT,
-    angular: UNFIT,
-};
-
-impl LiveObjective {
-    fn one(&mut self, genome: &Genome) -> Fitness {
-        if self.fatal.is_some() {
-            self.complete = false;
-            return UNFIT_PAIR;
-        }
-        let config = config_for(&self.plant, genome);
-        let record = self.log_dir.is_some();
-        let Ok(mut episode) = self.robot.episode(
-            self.scalar,
-            &config,
-            &Route::train(),
-            record,
-            &self.stop,
-            &mut (),
-        ) else {
-            // A configuration the controller refuses never reaches the robot.
-            return UNFIT_PAIR;
-        };
-        if episode.end.is_fatal() {
-            self.fatal = Some(episode.end.clone());
-            self.stop.store(true, Ordering::SeqCst);
-            self.complete = false;
-            return UNFIT_PAIR;
-        }
-        let number = self.rows.len() + 1;
-        if let (Some(dir), Some(bag)) = (&self.log_dir, episode.bag.take()) {
-            let path = dir.join(format!("episode-{number:04}.mcap"));
-            // The folder is made with the first bag, so a run refused before its first
-            // episode leaves none.
-            let written = match output::create_dir(dir) {
-                Err(e) => Err((format!("--log {e}"), e.to_string())),
-                Ok(()) => bag
-                    .bag
-                    .write(&path)
-                    .map_err(|e| (format!("--log {}: {e}", path.display()), e.0)),
-            };
-            if let Err((message, why)) = written {
-                self.log_error = Some(Failure::new(message));
-                self.fatal = Some(End::Failed(why));
-                self.stop.store(true, Ordering::SeqCst);
-            }
-        }
-        let fitness = match (&episode.end, &episode.report) {
-            (End::Completed, Some(report)) => fitness_of(report),
-            _ => UNFIT_PAIR,
-        };
-        let t = episode.timing.summary();
-        self.timing.extend(&episode.timing);
-        let mut row = vec![number.to_string(), self.generation.to_string()];
-        for channel in [Channel::Linear, Channel::Angular] {
-            let g = genome.gains(channel);
-            row.extend([g.kp, g.ki, g.kd].map(|v| format!("{v:?}")));
-        }
-        row.push(format!("{:?}", fitness.linear));
-        row.push(format!("{:?}", fitness.angular));
-        row.push(
-            match episode.end {
-                End::Aborted => "aborted",
-                _ => "completed",
-            }
-            .into(),
-        );
-        row.push(episode.limited.to_string());
-        for v in [
-            t.latency.median_ms,
-            t.latency.max_ms,
-            t.period.median_ms,
-            t.period.max_ms,
-            t.jitter.max_ms,
-        ] {
-            row.push(format!("{v:.3}"));
-        }
-        self.rows.push(row);
-        fitness
-    }
-}
-
-impl Objective for LiveObjective {
-    fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
-        self.complete = true;
-        let fitness = batch.iter().map(|g| self.one(g)).collect();
-        self.generation += 1;
-        fitness
-    }
-
-    fn complete(&self) -> bool {
-        self.complete
-    }
-
-    /// The winner on the robot, from rest: what the summary, report and gains file lead
-    /// with (the model's figures follow).
-    fn rerun(
-        &mut self,
-        config: &pid_nostd::DualPidConfig<f32>,
-        route: &Route,
-    ) -> Option<Result<Fitness, String>> {
-        let ep = match self
-            .robot
-            .episode(self.scalar, config, route, false, &self.stop, &mut ())
-        {
-            Ok(ep) => ep,
-            Err(e) => return Some(Err(format!("invalid configuration: {e:?}"))),
-        };
-        Some(match (&ep.end, &ep.report) {
-            (End::Completed, Some(report)) => Ok(fitness_of(report)),
-            (End::Aborted, _) => Err("aborted by the live safety: do not flash these gains".into()),
-            (end, _) => Err(format!("the episode did not finish: {end:?}")),
-        })
-    }
-}
-
 /// Runs `ros2 tune`.
 ///
 /// # Errors
 /// Bad options, DDS failed, the odometry stopped (exit 1), Ctrl-C (exit 130), or an output
 /// cannot be written.
 pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
-    let topics = args.graph.topics()?;
+    let robots = args.graph.fleet_topics()?;
+    args.fleet.validate()?;
     let settings = args.drive.settings()?;
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("runs").join(format!("ros2-{}-seed{}", args.algorithm.name(), args.seed))
@@ -269,17 +115,28 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     }
     let plant = plants::load(args.plant, args.plant_config.as_deref())?;
     let stop = interrupt_flag();
-    let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
-    robot.set_controller(plant.controller_setup());
-    eprintln!("{}", robot.limits_line());
+    let spread = match (args.fleet.fleet, args.fleet.deterministic) {
+        (Some(score), _) => Spread::Every(score),
+        (None, true) => Spread::RoundRobin,
+        (None, false) => Spread::Free,
+    };
+    let fleet = fleet::connect(
+        robots,
+        settings,
+        plant.controller_setup(),
+        args.scalar,
+        args.fleet.max_robot_failures,
+        &stop,
+    )?;
     let mut live = LiveObjective {
-        robot,
+        fleet,
+        spread,
         plant,
-        scalar: args.scalar,
         log_dir: args.log.clone(),
         stop: stop.clone(),
         rows: Vec::new(),
         generation: 0,
+        candidates: 0,
         fatal: None,
         log_error: None,
         complete: true,
@@ -323,37 +180,42 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         }),
     );
     let wall_s = started.elapsed().as_secs_f64();
-    live.robot.stop();
+    // Every robot stops: its thread sends zero when the fleet closes its queue.
+    let LiveObjective {
+        fleet,
+        rows,
+        fatal,
+        log_error,
+        timing,
+        ..
+    } = live;
+    drop(fleet);
     // Whatever happened, the finished episodes are on disk.
-    if !live.rows.is_empty() {
+    if !rows.is_empty() {
         output::create_dir(&out).map_err(Failure::new)?;
         output::write_csv(
             &out.join("episodes.csv"),
             output::Durability::Synced,
             &EPISODE_HEADER,
-            &live.rows,
+            &rows,
         )
         .map_err(Failure::new)?;
     }
-    if let Some(e) = live.log_error.take() {
+    if let Some(e) = log_error {
         return Err(e);
     }
-    if let Some(f) = live
-        .fatal
-        .as_ref()
-        .and_then(|end| end_failure(end, &live.robot))
-    {
+    if let Some(f) = fatal.as_ref().and_then(|(end, t)| end_failure(end, t)) {
         return Err(f);
     }
     let (code, result) = outcome?;
-    let episodes = live.rows.len();
+    let episodes = rows.len();
     if let (Some(_), false) = (result, args.quiet) {
         let mut text = String::new();
         text.push_str(&format!(
             "episodes={episodes} wall_s={wall_s:.1} episodes_per_s={:.2}\n",
             episodes as f64 / wall_s.max(1e-9)
         ));
-        text.push_str(&timing_line(&live.timing.summary(), settings.lockstep));
+        text.push_str(&timing_line(&timing.summary(), settings.lockstep));
         print_stdout(&text)?;
     }
     Ok(code)

@@ -1,0 +1,426 @@
+//! Several robots in one run (issue 29, docs/fleet.md): one [`Robot`] per namespace, each
+//! on its own thread with its own DDS participant and its own safety, fed episodes by
+//! [`Fleet::run`].
+//!
+//! A robot is created, driven and dropped on its thread, so every way out of that thread
+//! (the end of the run, a dropped robot, a panic unwinding) runs `Robot`'s drop: a zero
+//! command, acknowledged. One participant per robot is the simplest correct choice: a
+//! participant is a few threads and sockets, and the robots' episodes never wait on each
+//! other's writers or readers.
+//!
+//! *Robot faults* (no odometry, never heard, never at rest, DDS) end an episode without a
+//! score: the job is run again on another robot (or, pinned, on the same one), and a robot
+//! with `max_failures` faults is dropped. *Candidate faults* (an aborted episode) are
+//! results: they are scored unfit by the caller and do not count against the robot.
+
+use super::link::Topics;
+use super::live::{End, Episode, LoopSettings, Robot};
+use crate::evaluation::ScalarKind;
+use pid_nostd::{ConfigError, DualPidConfig};
+use plant_model::{ControllerSetup, Route};
+use std::collections::VecDeque;
+use std::sync::atomic::AtomicBool;
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// One episode to run.
+#[derive(Clone, Debug)]
+pub struct Job {
+    /// The caller's number for it (unique within one [`Fleet::run`]).
+    pub id: usize,
+    /// The controller.
+    pub config: DualPidConfig<f32>,
+    /// The route.
+    pub route: Route,
+    /// Keep the episode's bag.
+    pub record: bool,
+    /// The robot to run it on; `None`: whichever is free.
+    pub target: Option<usize>,
+    /// Only `target` may run it (`--fleet`, `ros2 evaluate`): dropped with that robot.
+    pub pinned: bool,
+}
+
+/// A finished job.
+#[derive(Debug)]
+pub struct Done {
+    /// The job's id.
+    pub id: usize,
+    /// The robot that ran it (an index into the namespaces given).
+    pub robot: usize,
+    /// The episode (completed or aborted), or the configuration the controller refused.
+    pub episode: Result<Episode, ConfigError>,
+}
+
+/// What [`Fleet::run`] finished, and what ended it early.
+#[derive(Debug, Default)]
+pub struct Outcome {
+    /// The finished jobs, by id.
+    pub done: Vec<Done>,
+    /// The end that stopped the run (Ctrl-C, no robot left, the only robot's fault), with
+    /// the topics of the robot it came from.
+    pub fatal: Option<(End, Topics)>,
+}
+
+struct Worker {
+    name: String,
+    topics: Topics,
+    jobs: Option<Sender<Job>>,
+    handle: Option<JoinHandle<()>>,
+    busy: Option<Job>,
+    faults: usize,
+}
+
+/// The robots of a run.
+pub struct Fleet {
+    workers: Vec<Worker>,
+    done: Receiver<(usize, Done)>,
+    max_failures: usize,
+}
+
+impl std::fmt::Debug for Fleet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fleet")
+            .field("robots", &self.names())
+            .finish_non_exhaustive()
+    }
+}
+
+/// What every robot of a fleet is driven with.
+#[derive(Clone, Debug)]
+pub struct FleetSettings {
+    /// The loop's settings (each robot has its own safety state built from them).
+    pub settings: LoopSettings,
+    /// The `[controller]` setup of the plant the gains are for.
+    pub setup: ControllerSetup,
+    /// The controller's number type.
+    pub scalar: ScalarKind,
+    /// Robot faults after which a robot is dropped (at least 1).
+    pub max_failures: usize,
+}
+
+/// A robot's folder name: its namespace without the leading `/`, with `/` as `_`
+/// (`/a200_0000` → `a200_0000`; the root namespace → `root`).
+pub fn folder_name(namespace: &str) -> String {
+    let name = namespace.trim_matches('/').replace('/', "_");
+    if name.is_empty() {
+        "root".into()
+    } else {
+        name
+    }
+}
+
+/// A robot's thread: connects, answers `ready` with its limits line, runs jobs until its
+/// queue closes, then stops the robot (and drops it: zero again, acknowledged).
+fn serve(
+    index: usize,
+    topics: Topics,
+    fleet: FleetSettings,
+    stop: Arc<AtomicBool>,
+    jobs: Receiver<Job>,
+    done: Sender<(usize, Done)>,
+    ready: Sender<Result<String, String>>,
+) {
+    let mut robot = match Robot::connect(topics, fleet.settings) {
+        Ok(r) => r,
+        Err(e) => {
+            let _ = ready.send(Err(e));
+            return;
+        }
+    };
+    robot.set_controller(fleet.setup);
+    let _ = ready.send(Ok(robot.limits_line()));
+    while let Ok(job) = jobs.recv() {
+        let episode = robot.episode(
+            fleet.scalar,
+            &job.config,
+            &job.route,
+            job.record,
+            &stop,
+            &mut (),
+        );
+        let d = Done {
+            id: job.id,
+            robot: index,
+            episode,
+        };
+        if done.send((index, d)).is_err() {
+            break;
+        }
+    }
+    robot.stop();
+}
+
+impl Fleet {
+    /// Connects one robot per `(namespace, topics)`, each on its own thread. Returns the
+    /// fleet and the first robot's limits line (every robot has the same limits).
+    ///
+    /// # Errors
+    /// A robot's DDS could not start (the message names its namespace).
+    pub fn connect(
+        robots: Vec<(String, Topics)>,
+        fleet: &FleetSettings,
+        stop: &Arc<AtomicBool>,
+    ) -> Result<(Self, String), String> {
+        let (done_tx, done) = mpsc::channel();
+        let mut workers = Vec::new();
+        let mut line = String::new();
+        let several = robots.len() > 1;
+        for (index, (name, topics)) in robots.into_iter().enumerate() {
+            let (jobs_tx, jobs) = mpsc::channel();
+            let (ready_tx, ready) = mpsc::channel();
+            let (t, f, s, d) = (topics.clone(), fleet.clone(), stop.clone(), done_tx.clone());
+            let handle = std::thread::Builder::new()
+                .name(format!("robot-{index}"))
+                .spawn(move || serve(index, t, f, s, jobs, d, ready_tx))
+                .map_err(|e| format!("robot {name}: cannot start its thread: {e}"))?;
+            let answer = ready
+                .recv()
+                .unwrap_or_else(|_| Err("its thread ended".into()));
+            match answer {
+                Ok(l) if line.is_empty() => line = l,
+                Ok(_) => {}
+                Err(e) if several => return Err(format!("robot {name}: {e}")),
+                Err(e) => return Err(e),
+            }
+            workers.push(Worker {
+                name,
+                topics,
+                jobs: Some(jobs_tx),
+                handle: Some(handle),
+                busy: None,
+                faults: 0,
+            });
+        }
+        let max_failures = fleet.max_failures.max(1);
+        Ok((
+            Self {
+                workers,
+                done,
+                max_failures,
+            },
+            line,
+        ))
+    }
+
+    /// The namespaces, in the order given.
+    pub fn names(&self) -> Vec<&str> {
+        self.workers.iter().map(|w| w.name.as_str()).collect()
+    }
+
+    /// Robots given (dropped ones included).
+    pub fn len(&self) -> usize {
+        self.workers.len()
+    }
+
+    /// `true` for an empty fleet (never: `connect` makes at least one robot).
+    pub fn is_empty(&self) -> bool {
+        self.workers.is_empty()
+    }
+
+    /// The robots still in the run.
+    pub fn alive(&self) -> Vec<usize> {
+        (0..self.workers.len())
+            .filter(|&i| self.workers[i].jobs.is_some())
+            .collect()
+    }
+
+    /// The topics of robot `i`.
+    pub fn topics(&self, i: usize) -> Option<&Topics> {
+        self.workers.get(i).map(|w| &w.topics)
+    }
+
+    /// Runs `jobs`, each on a free robot it may run on, until all finished or the run
+    /// must stop. Returns with every robot idle.
+    pub fn run(&mut self, jobs: Vec<Job>) -> Outcome {
+        let mut pending: VecDeque<Job> = jobs.into();
+        let mut out = Outcome::default();
+        loop {
+            if out.fatal.is_none() {
+                self.assign(&mut pending);
+            }
+            if self.workers.iter().all(|w| w.busy.is_none()) {
+                break;
+            }
+            match self.done.recv_timeout(Duration::from_millis(100)) {
+                Ok((i, d)) => {
+                    let job = self.workers.get_mut(i).and_then(|w| w.busy.take());
+                    self.finished(i, d, job, &mut pending, &mut out);
+                }
+                Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => {
+                    self.reap(&mut pending, &mut out);
+                }
+            }
+        }
+        out.done.sort_by_key(|d| d.id);
+        out
+    }
+
+    fn finished(
+        &mut self,
+        i: usize,
+        d: Done,
+        job: Option<Job>,
+        pending: &mut VecDeque<Job>,
+        out: &mut Outcome,
+    ) {
+        let end = match &d.episode {
+            Ok(ep) if ep.end.is_fatal() => ep.end.clone(),
+            _ => {
+                out.done.push(d);
+                return;
+            }
+        };
+        if end == End::Interrupted {
+            out.fatal
+                .get_or_insert((end, self.workers[i].topics.clone()));
+            return;
+        }
+        if let Some(job) = job {
+            pending.push_front(self.rerouted(job, i));
+        }
+        self.fault(i, end, out);
+    }
+
+    /// A job robot `i` could not finish, to run again: on another robot (the next one
+    /// still in the run, so that `--deterministic` stays so), unless pinned.
+    fn rerouted(&self, mut job: Job, i: usize) -> Job {
+        if !job.pinned {
+            let alive = self.alive();
+            job.target = alive
+                .iter()
+                .copied()
+                .find(|&r| r > i)
+                .or_else(|| alive.first().copied())
+                .filter(|&r| r != i)
+                .or(Some(i));
+        }
+        job
+    }
+
+    /// Counts a robot fault on robot `i`; drops the robot at the limit.
+    fn fault(&mut self, i: usize, end: End, out: &mut Outcome) {
+        let topics = self.workers[i].topics.clone();
+        if self.workers.len() == 1 {
+            // No other robot to go on with: the run stops as a one-robot run always has.
+            out.fatal.get_or_insert((end, topics));
+            return;
+        }
+        let w = &mut self.workers[i];
+        w.faults += 1;
+        if w.faults < self.max_failures {
+            return;
+        }
+        // Closing its queue ends its thread, which stops and drops the robot.
+        w.jobs = None;
+        let left = self.alive().len();
+        eprintln!(
+            "fleet: dropped robot {} after {} robot faults (last: {}); going on with {left} robots",
+            self.workers[i].name,
+            self.workers[i].faults,
+            describe(&end, &topics)
+        );
+        if left == 0 {
+            out.fatal.get_or_insert((end, topics));
+        }
+    }
+
+    /// A busy robot whose thread ended (a panic: its robot was stopped while unwinding)
+    /// is dropped and its job run again elsewhere.
+    fn reap(&mut self, pending: &mut VecDeque<Job>, out: &mut Outcome) {
+        for i in 0..self.workers.len() {
+            let dead = self.workers[i]
+                .handle
+                .as_ref()
+                .is_none_or(JoinHandle::is_finished);
+            if dead && self.workers[i].busy.is_some() {
+                let job = self.workers[i].busy.take();
+                self.workers[i].faults = self.max_failures.saturating_sub(1);
+                if let Some(job) = job {
+                    pending.push_front(self.rerouted(job, i));
+                }
+                self.fault(i, End::Failed("its thread ended".into()), out);
+                self.workers[i].jobs = None;
+            }
+        }
+    }
+
+    /// Gives each idle robot the first pending job it may run.
+    fn assign(&mut self, pending: &mut VecDeque<Job>) {
+        let alive = self.alive();
+        if alive.is_empty() {
+            pending.clear();
+            return;
+        }
+        // Jobs meant for a dropped robot: pinned ones go with it, the others move.
+        pending.retain_mut(|j| match j.target {
+            Some(t) if !alive.contains(&t) => {
+                j.target = alive.get(j.id % alive.len()).copied();
+                !j.pinned
+            }
+            _ => true,
+        });
+        for w in alive {
+            if self.workers[w].busy.is_some() {
+                continue;
+            }
+            let Some(pos) = pending.iter().position(|j| j.target.is_none_or(|t| t == w)) else {
+                continue;
+            };
+            let Some(job) = pending.remove(pos) else {
+                continue;
+            };
+            let sent = self.workers[w]
+                .jobs
+                .as_ref()
+                .is_some_and(|tx| tx.send(job.clone()).is_ok());
+            if sent {
+                self.workers[w].busy = Some(job);
+            } else {
+                self.workers[w].jobs = None;
+                pending.push_front(job);
+            }
+        }
+    }
+}
+
+/// Closes every robot's queue and waits for the threads: each stops its robot.
+impl Drop for Fleet {
+    fn drop(&mut self) {
+        for w in &mut self.workers {
+            w.jobs = None;
+        }
+        for w in &mut self.workers {
+            if let Some(h) = w.handle.take() {
+                let _ = h.join();
+            }
+        }
+    }
+}
+
+/// A robot fault in a few words.
+fn describe(end: &End, topics: &Topics) -> String {
+    match end {
+        End::Timeout => format!(
+            "no odometry on {} for {} s",
+            topics.odom,
+            super::live::ODOMETRY_TIMEOUT.as_secs_f32()
+        ),
+        End::NotHeard => format!("no subscriber of {}", topics.cmd),
+        End::Failed(e) => e.clone(),
+        End::Completed | End::Aborted | End::Interrupted => format!("{end:?}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::folder_name;
+
+    #[test]
+    fn a_robot_folder_is_its_namespace_without_slashes() {
+        assert_eq!(folder_name("/a200_0000"), "a200_0000");
+        assert_eq!(folder_name("/lab/r1"), "lab_r1");
+        assert_eq!(folder_name("/"), "root");
+    }
+}
