@@ -130,22 +130,25 @@ fn spread_and_fleet_worst_tune_on_two_lockstep_robots_and_evaluate_prints_a_line
         assert_eq!(pair[0][2..10], pair[1][2..10], "{pair:?}");
     }
 
-    // The gains on both robots: a line each, in the order given, each the model's AE
-    // (lockstep is the offline episode bit for bit).
+    // The gains on both robots: a line each, in the order given, each the line the
+    // one-robot evaluate prints first (identical lockstep robots, the same episode).
     let o = run(&["evaluate", "--gains", "gains.rs"], domain, dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    let offline = Command::new(BIN)
-        .args(["evaluate", "--gains", "gains.rs"])
+    let one = Command::new(BIN)
+        .args(["ros2", "evaluate", "--gains", "gains.rs", "--lockstep"])
+        .args(["--domain-id", "201", "--namespace", "/r1"])
         .current_dir(dir.path())
         .output()
         .expect("evaluate");
-    let model = String::from_utf8_lossy(&offline.stdout);
-    let model = model.lines().next().expect("a line");
+    assert!(one.status.success(), "{}", stderr(&one));
+    let single = String::from_utf8_lossy(&one.stdout);
+    let single = single.lines().next().expect("a line");
+    assert!(single.starts_with("route=train ae_linear="), "{single}");
     let text = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(
         lines,
-        [format!("robot=/r0 {model}"), format!("robot=/r1 {model}")]
+        [format!("robot=/r0 {single}"), format!("robot=/r1 {single}")]
     );
 }
 
@@ -157,13 +160,13 @@ fn without_timing(rows: &[Vec<String>]) -> Vec<Vec<String>> {
 #[test]
 fn deterministic_spread_gives_the_same_bytes_twice() {
     let _one = serial();
-    let dir = tempfile::tempdir().expect("tempdir");
     let domain = 202;
     let _r0 = robot(domain, "/r0");
     let _r1 = robot(domain, "/r1");
     let mut outputs = Vec::new();
-    for out in ["a", "b"] {
-        let gains = format!("{out}.rs");
+    // Two folders, the same command line (the gains file records it).
+    for _ in 0..2 {
+        let dir = tempfile::tempdir().expect("tempdir");
         let o = run(
             &[
                 "tune",
@@ -172,20 +175,21 @@ fn deterministic_spread_gives_the_same_bytes_twice() {
                 "--deterministic",
                 "--quiet",
                 "--out",
-                out,
+                "out",
                 "--emit",
-                &gains,
+                "gains.rs",
             ],
             domain,
             dir.path(),
         );
         assert!(o.status.success(), "{}", stderr(&o));
-        let rows = episodes(&dir.path().join(out).join("episodes.csv"));
+        let rows = episodes(&dir.path().join("out/episodes.csv"));
+        assert_eq!(rows.len(), 10);
         // Candidate i on robot i mod 2.
         for (i, r) in rows.iter().enumerate() {
             assert_eq!(r[17], format!("/r{}", i % 2), "{r:?}");
         }
-        let text = std::fs::read(dir.path().join(&gains)).expect("gains written");
+        let text = std::fs::read(dir.path().join("gains.rs")).expect("gains written");
         outputs.push((without_timing(&rows), text));
     }
     assert_eq!(outputs[0].0, outputs[1].0);
