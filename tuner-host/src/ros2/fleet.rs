@@ -221,8 +221,11 @@ impl Fleet {
 
     /// The robots still in the run.
     pub fn alive(&self) -> Vec<usize> {
-        (0..self.workers.len())
-            .filter(|&i| self.workers[i].jobs.is_some())
+        self.workers
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| w.jobs.is_some())
+            .map(|(i, _)| i)
             .collect()
     }
 
@@ -273,8 +276,9 @@ impl Fleet {
             }
         };
         if end == End::Interrupted {
-            out.fatal
-                .get_or_insert((end, self.workers[i].topics.clone()));
+            if let Some(t) = self.topics(i).cloned() {
+                out.fatal.get_or_insert((end, t));
+            }
             return;
         }
         if let Some(job) = job {
@@ -301,24 +305,27 @@ impl Fleet {
 
     /// Counts a robot fault on robot `i`; drops the robot at the limit.
     fn fault(&mut self, i: usize, end: End, out: &mut Outcome) {
-        let topics = self.workers[i].topics.clone();
-        if self.workers.len() == 1 {
+        let one = self.workers.len() == 1;
+        let max = self.max_failures;
+        let Some(w) = self.workers.get_mut(i) else {
+            return;
+        };
+        let topics = w.topics.clone();
+        if one {
             // No other robot to go on with: the run stops as a one-robot run always has.
             out.fatal.get_or_insert((end, topics));
             return;
         }
-        let w = &mut self.workers[i];
         w.faults += 1;
-        if w.faults < self.max_failures {
+        if w.faults < max {
             return;
         }
         // Closing its queue ends its thread, which stops and drops the robot.
         w.jobs = None;
+        let (name, faults) = (w.name.clone(), w.faults);
         let left = self.alive().len();
         eprintln!(
-            "fleet: dropped robot {} after {} robot faults (last: {}); going on with {left} robots",
-            self.workers[i].name,
-            self.workers[i].faults,
+            "fleet: dropped robot {name} after {faults} robot faults (last: {}); going on with {left} robots",
             describe(&end, &topics)
         );
         if left == 0 {
@@ -329,19 +336,22 @@ impl Fleet {
     /// A busy robot whose thread ended (a panic: its robot was stopped while unwinding)
     /// is dropped and its job run again elsewhere.
     fn reap(&mut self, pending: &mut VecDeque<Job>, out: &mut Outcome) {
-        for i in 0..self.workers.len() {
-            let dead = self.workers[i]
-                .handle
-                .as_ref()
-                .is_none_or(JoinHandle::is_finished);
-            if dead && self.workers[i].busy.is_some() {
-                let job = self.workers[i].busy.take();
-                self.workers[i].faults = self.max_failures.saturating_sub(1);
-                if let Some(job) = job {
-                    pending.push_front(self.rerouted(job, i));
-                }
-                self.fault(i, End::Failed("its thread ended".into()), out);
-                self.workers[i].jobs = None;
+        let max = self.max_failures;
+        let mut dead = Vec::new();
+        for (i, w) in self.workers.iter_mut().enumerate() {
+            let ended = w.handle.as_ref().is_none_or(JoinHandle::is_finished);
+            if ended && w.busy.is_some() {
+                w.faults = max.saturating_sub(1);
+                dead.push((i, w.busy.take()));
+            }
+        }
+        for (i, job) in dead {
+            if let Some(job) = job {
+                pending.push_front(self.rerouted(job, i));
+            }
+            self.fault(i, End::Failed("its thread ended".into()), out);
+            if let Some(w) = self.workers.get_mut(i) {
+                w.jobs = None;
             }
         }
     }
@@ -361,24 +371,26 @@ impl Fleet {
             }
             _ => true,
         });
-        for w in alive {
-            if self.workers[w].busy.is_some() {
+        for (index, w) in self.workers.iter_mut().enumerate() {
+            if w.busy.is_some() || w.jobs.is_none() {
                 continue;
             }
-            let Some(pos) = pending.iter().position(|j| j.target.is_none_or(|t| t == w)) else {
+            let mine = |j: &Job| j.target.is_none_or(|t| t == index);
+            let Some(job) = pending
+                .iter()
+                .position(mine)
+                .and_then(|p| pending.remove(p))
+            else {
                 continue;
             };
-            let Some(job) = pending.remove(pos) else {
-                continue;
-            };
-            let sent = self.workers[w]
+            let sent = w
                 .jobs
                 .as_ref()
                 .is_some_and(|tx| tx.send(job.clone()).is_ok());
             if sent {
-                self.workers[w].busy = Some(job);
+                w.busy = Some(job);
             } else {
-                self.workers[w].jobs = None;
+                w.jobs = None;
                 pending.push_front(job);
             }
         }

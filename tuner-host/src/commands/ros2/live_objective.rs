@@ -237,13 +237,17 @@ impl Objective for LiveObjective {
                 _ => id,
             };
             let Some(genome) = batch.get(i) else { continue };
-            ran[i] = true;
+            if let Some(r) = ran.get_mut(i) {
+                *r = true;
+            }
             // A configuration the controller refuses never reaches the robot: unfit.
             let f = match episode {
                 Ok(ep) => self.record(genome, robot, ep),
                 Err(_) => UNFIT_PAIR,
             };
-            per[i].push(f);
+            if let Some(p) = per.get_mut(i) {
+                p.push(f);
+            }
         }
         if ran.iter().any(|r| !r) {
             self.complete = false;
