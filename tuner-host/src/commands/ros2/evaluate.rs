@@ -2,7 +2,7 @@
 //! `tuner-host evaluate` prints it, then the loop's timing.
 
 use super::limits::{limits_line, AccelLimits};
-use super::{end_failure, interrupt_flag, write_log, GraphArgs, LoopArgs};
+use super::{end_failure, fleet, interrupt_flag, write_log, GraphArgs, LoopArgs};
 use crate::commands::evaluate::{report_text, RouteName};
 use crate::evaluation::ScalarKind;
 use crate::failure::{print_stdout, Failure};
@@ -30,6 +30,10 @@ pub struct EvaluateArgs {
     /// Number type of the controller (default: the file's).
     #[arg(long, value_enum)]
     pub scalar: Option<ScalarKind>,
+    /// With several `--namespace`s: robot faults after which a robot is dropped.
+    #[arg(long, value_name = "N", default_value_t = 3,
+          value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub max_robot_failures: u32,
     /// Where the robot is.
     #[command(flatten)]
     pub graph: GraphArgs,
@@ -57,7 +61,16 @@ pub fn timing_line(t: &TimingSummary, lockstep: bool) -> String {
 /// Bad options or gains file, DDS failed, the odometry stopped, the episode was aborted
 /// or interrupted, or an output cannot be written.
 pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
-    let topics = args.graph.topics()?;
+    let mut robots = args.graph.fleet_topics()?;
+    if robots.len() > 1 {
+        for (flag, given) in [("--log", args.log.is_some()), ("--csv", args.csv.is_some())] {
+            if given {
+                return Err(Failure::usage(format!(
+                    "{flag} with several --namespace: record one robot at a time"
+                )));
+            }
+        }
+    }
     let text = std::fs::read_to_string(&args.gains)
         .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
     let file = emit::parse(&text)
@@ -79,14 +92,28 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     let scalar = args.scalar.unwrap_or(file.scalar);
     eprintln!("{}", limits_line(&settings, sources));
     let stop = interrupt_flag();
-    let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
-    robot.set_controller(setup);
-    eprintln!("{}", robot.limits_line());
     // The file's own routes, if it has them, are what `--route train|test` names.
     crate::routes::install(
         file.tuned_routes()
             .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?,
     );
+    if robots.len() > 1 {
+        let mut fleet = fleet::connect(
+            robots,
+            settings,
+            setup,
+            scalar,
+            args.max_robot_failures,
+            &stop,
+        )?;
+        return fleet::evaluate_many(&mut fleet, &file.config, args.route);
+    }
+    let Some((_, topics)) = robots.pop() else {
+        return Err(Failure::usage("no robot given"));
+    };
+    let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
+    robot.set_controller(setup);
+    eprintln!("{}", robot.limits_line());
     let route = args.route.route();
     let mut samples = Vec::with_capacity(route.len());
     let mut episode = robot
@@ -104,7 +131,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
                 args.gains.display()
             ))
         })?;
-    if let Some(f) = end_failure(&episode.end, &robot) {
+    if let Some(f) = end_failure(&episode.end, robot.topics()) {
         return Err(f);
     }
     // The episode finished (completed or aborted): its log and step response are written.
