@@ -6,8 +6,8 @@
 
 use crate::config::PidTwistF32;
 use crate::error::{
-    self, PID_ERROR_NULL, PID_ERROR_OTHER, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PLANT_PARAMS,
-    PID_FIELD_PRESET, PID_FIELD_STORAGE,
+    self, PID_ERROR_MISALIGNED, PID_ERROR_NULL, PID_ERROR_OTHER, PID_ERROR_UNKNOWN_VALUE,
+    PID_FIELD_PLANT_PARAMS, PID_FIELD_PRESET, PID_FIELD_STORAGE,
 };
 use crate::storage::{self, fits, magic, Storage};
 use core::fmt::{self, Write};
@@ -116,8 +116,16 @@ pub unsafe extern "C" fn pid_plant_init_words(
         if AnyPlant::preset(name).is_none() {
             return Err(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_PRESET);
         }
-        if words.is_null() || !words.is_aligned() {
+        if words.is_null() {
             return Err(PID_ERROR_NULL | PID_FIELD_PLANT_PARAMS);
+        }
+        if !words.is_aligned() {
+            return Err(PID_ERROR_MISALIGNED | PID_FIELD_PLANT_PARAMS);
+        }
+        // More words than any preset takes is a wrong count (a `sizeof` in bytes), not a
+        // plant: refused before the slice is made.
+        if count > plant_model::MAX_WORDS {
+            return Err(PID_ERROR_OTHER | PID_FIELD_PLANT_PARAMS);
         }
         // SAFETY: not NULL, aligned, valid for `count` reads (the contract).
         let words = unsafe { core::slice::from_raw_parts(words, count) };

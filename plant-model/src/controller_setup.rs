@@ -16,6 +16,9 @@ pub const TEXTBOOK_OUTPUT_LIMIT: f32 = 10.0;
 /// encoder's quantization steps without delaying the D term past the plant's 0.08 s.
 pub const HUSKY_DERIVATIVE_FILTER_S: f32 = 0.04;
 
+/// The longest automatic back-calculation tracking time, s.
+pub const MAX_AUTOMATIC_TRACKING_S: f32 = 60.0;
+
 /// How the integrator is kept from winding up (the `anti_windup` key).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -194,8 +197,9 @@ impl ControllerSetup {
     ///
     /// - Effort: the PID output is clamped to the range, its rate limited by the PID's
     ///   slew-rate limit; the anti-windup acts at that clamp.
-    /// - Velocity: the output is an increment, bounded by the range's width
-    ///   (±[`TEXTBOOK_OUTPUT_LIMIT`] for an unbounded range); the range itself is the
+    /// - Velocity: the output is an increment, bounded by the largest step the shaper
+    ///   takes (the range's width, or `rate_limit · T` if smaller;
+    ///   ±[`TEXTBOOK_OUTPUT_LIMIT`] when both are unbounded); the range itself is the
     ///   accumulated command's ([`crate::command::CommandShaper`]).
     pub fn pid_config(&self, gains: Gains<f32>, limits: &ChannelLimits) -> PidConfig<f32> {
         let mut config = match self.command {
@@ -212,11 +216,16 @@ impl ControllerSetup {
                 c
             }
             CommandForm::Velocity => {
+                // The largest increment the shaper can take in one sample: clamping the
+                // PID there changes no command, and lets its anti-windup act whenever
+                // the rate limit binds (the range limit binds in the shaper only).
                 let width = limits.output_max - limits.output_min;
-                let w = if width.is_finite() {
-                    width
-                } else {
-                    TEXTBOOK_OUTPUT_LIMIT
+                let step = limits.rate_limit * self.sample_time_s;
+                let w = match (width.is_finite(), step.is_finite()) {
+                    (true, true) => width.min(step),
+                    (true, false) => width,
+                    (false, true) => step,
+                    (false, false) => TEXTBOOK_OUTPUT_LIMIT,
                 };
                 PidConfig::new(gains, self.sample_time_s, -w, w)
             }
@@ -252,8 +261,10 @@ impl ControllerSetup {
         } else {
             ti
         };
+        // Capped at a minute: beyond it tracking does nothing a 50 Hz loop would notice,
+        // and fixed point cannot hold `sample_time_s / tracking_time_s`.
         if tt.is_finite() && tt > self.sample_time_s {
-            tt
+            tt.min(MAX_AUTOMATIC_TRACKING_S)
         } else {
             self.sample_time_s
         }

@@ -491,7 +491,7 @@ fn max_distance_stops_the_episode_with_a_zero_command_and_says_so() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let err = stderr(&o);
-    let lines: Vec<&str> = err.lines().collect();
+    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("live: ")).collect();
     assert_eq!(lines.len(), 2, "{err}");
     assert!(lines[0].contains("max distance 1 m"), "{err}");
     let distance: f64 = lines[1]
@@ -646,12 +646,33 @@ fn evaluate_runs_on_a_cyclone_dds_robot_and_records_a_ros2_bag() {
         ]
     );
     // The bag is a log `identify` reads (SPEC §8): the robot is a first-order lag of
-    // 0.1 s and gain 1, which the fit finds from the one episode.
+    // 0.1 s and gain 1, which the fit finds from the one episode. A closed-loop route
+    // whose held-out last 30 % is one settled speed has no excitation there: refused,
+    // nothing written; `--force` writes the fit and says why it should be doubted.
     let o = run(
         &["identify", "--log", "cyclone.mcap", "--out", "cyclone.toml"],
         dir.path(),
     );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("too little excitation"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("cyclone.toml").exists());
+    let o = run(
+        &[
+            "identify",
+            "--log",
+            "cyclone.mcap",
+            "--out",
+            "cyclone.toml",
+            "--force",
+        ],
+        dir.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: --force"), "{}", stderr(&o));
     let out = stdout(&o);
     let field = |line: &str, key: &str| -> f64 {
         line.split_whitespace()

@@ -54,7 +54,10 @@ fn tuner(args: &[&str], domain: u16) -> Command {
     c.arg("ros2")
         .args(args)
         .args(["--lockstep", "--domain-id", &domain.to_string()])
-        .args(["--namespace", "/r0", "--namespace", "/r1"]);
+        .args(["--namespace", "/r0", "--namespace", "/r1"])
+        // The fleet's mechanics, not the live safety's rules (tests/ros2.rs has those):
+        // the few candidates of a short run may oscillate, and must still score.
+        .args(["--abort-oscillation", "inf", "--abort-rms", "inf"]);
     c
 }
 
@@ -136,6 +139,7 @@ fn spread_and_fleet_worst_tune_on_two_lockstep_robots_and_evaluate_prints_a_line
     assert!(o.status.success(), "{}", stderr(&o));
     let one = Command::new(BIN)
         .args(["ros2", "evaluate", "--gains", "gains.rs", "--lockstep"])
+        .args(["--abort-oscillation", "inf", "--abort-rms", "inf"])
         .args(["--domain-id", "201", "--namespace", "/r1"])
         .current_dir(dir.path())
         .output()

@@ -167,8 +167,9 @@ fn the_step_test_is_a_log_identify_fits() {
     let o = sim(&[
         "--step-test",
         log.to_str().expect("UTF-8"),
+        // The whole minute: identify's gates ask for 3 changes in the held-out 30 % too.
         "--step-seconds",
-        "30",
+        "60",
     ])
     .output()
     .expect("the step test runs");

@@ -266,6 +266,17 @@ pub fn analyse(
             gain_margin = (gm, theta);
         }
     }
+    // At the Nyquist frequency L is real: a loop whose phase reaches −180° only there
+    // (no whole dead time) crosses at θ = π, where rounding leaves Im L without the sign
+    // change the sweep looks for.
+    let (n, d) = at(std::f64::consts::PI);
+    let l = cross(n, d);
+    if l.re < 0.0 {
+        let gm = (norm2(d) / norm2(n)).sqrt();
+        if (gm > 1.0 || !stable) && gm < gain_margin.0 {
+            gain_margin = (gm, std::f64::consts::PI);
+        }
+    }
     let mut phase_margin = (f64::INFINITY, f64::INFINITY);
     let mut delay_margin = f64::INFINITY;
     for &i in &s.gain_crossings {

@@ -256,3 +256,37 @@ fn a_run_under_max_ms_emits_gains_within_the_bound() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("\"0.9\""));
 }
+
+/// Without whole dead time a loop reaches −180° only at the Nyquist frequency, where L is
+/// real: the gain margin is there, 1/|L(−1)| in closed form (review of issue 26).
+#[test]
+fn a_loop_crossing_minus_180_only_at_nyquist_has_its_gain_margin_there() {
+    let (gain, tau, kp, ki) = (1.0f32, 0.25f32, 10.0f32, 20.0f32);
+    let model = ChannelModel::fopdt(&FopdtParams {
+        gain,
+        time_constant_s: tau,
+        dead_time_s: 0.0,
+    });
+    let config = PidConfig::new(Gains::new(kp, ki, 0.0), 0.02, -10.0, 10.0);
+    let m = PlantResponse::from_models(vec![model.clone()], vec![model]).channel_margins(
+        Channel::Linear,
+        &config,
+        LoopForm::Effort,
+    );
+    // P(z) = K(1−a)z⁻¹/(1−az⁻¹), C(z) = kp + ki·h·z⁻¹/(1−z⁻¹), at z = −1.
+    let a = (-0.02f64 / f64::from(tau)).exp();
+    let p = -f64::from(gain) * (1.0 - a) / (1.0 + a);
+    let c = f64::from(kp) - f64::from(ki) * 0.02 / 2.0;
+    let want_db = -20.0 * (p * c).abs().log10();
+    assert!(m.stable);
+    assert!(
+        (f64::from(m.gm_db) - want_db).abs() < 0.05,
+        "{} vs {want_db}",
+        m.gm_db
+    );
+    assert!(
+        (f64::from(m.gm_rad_s) - std::f64::consts::PI / 0.02).abs() < 0.01,
+        "{}",
+        m.gm_rad_s
+    );
+}
