@@ -147,6 +147,9 @@ pub fn judge_with(
             return verdict;
         };
         ours.push(fitness_of(&report));
+        // What the plant received: in velocity form the shaped running command, not the
+        // PID's increment the samples hold.
+        let received = received_commands(closed_loop.plant(), &samples);
         let mut starts = vec![0_usize];
         for s in 0..route.segments().len() {
             let last = starts.last().copied().unwrap_or(0);
@@ -193,8 +196,15 @@ pub fn judge_with(
                 }
                 if step.steady_state_error > band {
                     let last = tail(STEADY_STATE_SAMPLES);
-                    let commands: Vec<f32> = last.iter().map(|s| of(s.command, channel)).collect();
-                    let held = signal::held_at_limit(&commands, pid.output_min, pid.output_max)
+                    let from = (start + window.len()).saturating_sub(last.len());
+                    let commands: Vec<f32> = received
+                        .get(from..start + window.len())
+                        .unwrap_or(&[])
+                        .iter()
+                        .map(|c| of(*c, channel))
+                        .collect();
+                    let (low, high) = command_range(closed_loop.plant(), pid, channel);
+                    let held = signal::held_at_limit(&commands, low, high)
                         || actuator_saturated(closed_loop.plant(), last);
                     if held {
                         let target = route.segments().get(segment).map(|g| g.setpoint());
@@ -288,4 +298,40 @@ fn baseline(verdict: &mut Verdict, closed_loop: &ClosedLoop, ours: &[Fitness], c
         train.total(),
         test.total()
     ));
+}
+
+/// The plant's input at each sample: the controller's output in effort form, the running
+/// command `plant_model::CommandShaper` makes of it in velocity form (as the plant does).
+fn received_commands(
+    plant: &plant_model::AnyPlant,
+    samples: &[plant_model::Sample],
+) -> Vec<pid_nostd::Twist<f32>> {
+    let setup = plant.controller_setup();
+    match setup.command {
+        plant_model::CommandForm::Effort => samples.iter().map(|s| s.command).collect(),
+        plant_model::CommandForm::Velocity => {
+            let mut shaper = plant_model::CommandShaper::new(setup.command_limits());
+            samples.iter().map(|s| shaper.next(s.command)).collect()
+        }
+    }
+}
+
+/// The range of the plant's input on `channel`: the PID's output limits in effort form,
+/// the `[controller]` range in velocity form.
+fn command_range(
+    plant: &plant_model::AnyPlant,
+    pid: &pid_nostd::PidConfig<f32>,
+    channel: Channel,
+) -> (f32, f32) {
+    let setup = plant.controller_setup();
+    match setup.command {
+        plant_model::CommandForm::Effort => (pid.output_min, pid.output_max),
+        plant_model::CommandForm::Velocity => {
+            let c = match channel {
+                Channel::Linear => setup.linear,
+                Channel::Angular => setup.angular,
+            };
+            (c.output_min, c.output_max)
+        }
+    }
 }

@@ -21,15 +21,37 @@ pub const DEFAULT_MIN_FIT: f64 = 50.0;
 /// largest |measurement|: a float's rounding, not a robot's noise.
 const NOISE_FLOOR: f64 = 1e-4;
 
-/// The noise level of a channel: the residual's std, never under the floor.
+/// The measurement noise of a channel: the smaller of the residual's std and the noise
+/// the measurement itself shows sample to sample ([`white_noise_std`]), never under the
+/// floor. The residual alone would count the model's error as noise: a channel a linear
+/// model fits at 60 % (a skid-steer's turning) would have its real steps called too small.
 pub fn noise_level(fit: &ChannelFit, segments: &[Series]) -> f64 {
     let largest = segments
         .iter()
         .flat_map(|s| &s.y)
         .fold(0.0_f64, |m, v| m.max(v.abs()));
     fit.noise_std
+        .min(white_noise_std(segments).unwrap_or(f64::INFINITY))
         .max(NOISE_FLOOR * largest)
         .max(f64::MIN_POSITIVE)
+}
+
+/// The std of white measurement noise from the measurement alone: the second difference
+/// `y_k − 2y_{k−1} + y_{k−2}` of white noise has variance 6σ², a smooth response's is
+/// near 0, and the median absolute deviation (×1.4826 for a normal) ignores the few kinks
+/// at the steps. `None` for fewer than 10 second differences.
+pub fn white_noise_std(segments: &[Series]) -> Option<f64> {
+    let mut d2: Vec<f64> = segments
+        .iter()
+        .flat_map(|s| s.y.windows(3))
+        .filter_map(|w| Some((w.get(2)? - 2.0 * w.get(1)? + w.first()?).abs()))
+        .collect();
+    if d2.len() < 10 {
+        return None;
+    }
+    d2.sort_by(f64::total_cmp);
+    let median = *d2.get(d2.len() / 2)?;
+    Some(1.4826 * median / 6.0_f64.sqrt())
 }
 
 /// The command changes `(t, Δu)` of `segments` (a segment's first entry is its held
@@ -161,7 +183,12 @@ pub fn saturation(name: &str, fit: &ChannelFit, segments: &[Series], noise: f64)
 fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
     let changes: Vec<(f64, f64)> = segments.iter().flat_map(|s| s.changes.clone()).collect();
     let limit = changes.iter().fold(0.0_f64, |m, c| m.max(c.1.abs()));
-    if changes.len() < 20 || limit <= 0.0 {
+    // A step test holds a few amplitudes, its largest for a good share of the log, by
+    // design; a controller's output takes a new value nearly every sample.
+    let mut values: Vec<u64> = changes.iter().map(|c| c.1.to_bits()).collect();
+    values.sort_unstable();
+    values.dedup();
+    if values.len() < 20 || limit <= 0.0 {
         return None;
     }
     let (mut at, mut total) = (0.0, 0.0);
