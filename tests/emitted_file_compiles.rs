@@ -46,6 +46,34 @@ fn sample_file(scalar: ScalarKind, plant_params: Vec<u32>) -> String {
         // The verdict's header lines are comments: they must not break the build.
         warnings: vec!["linear velocity oscillates: up to ±0.2 m/s `tuner-host`".into()],
         notes: vec!["the test route's step 2 is out of reach".into()],
+        // A live run's robot lines, the margins and verdict lines, routes of the user's
+        // own: comments and one more constant, all of which must build.
+        ae_live: Some((
+            Fitness {
+                linear: 0.025,
+                angular: 0.035,
+            },
+            Fitness {
+                linear: 0.045,
+                angular: 0.055,
+            },
+        )),
+        robustness: vec![
+            "margins channel=linear gm_db=9.5 gm_rad_s=40.0 pm_deg=60.0 crossover_rad_s=12.0 ms=1.5 mt=1.1 delay_margin_s=0.08 bandwidth_rad_s=20.0".into(),
+            "verdict: ok".into(),
+        ],
+        // One train segment and one test segment: (duration, linear, angular, shape).
+        routes: vec![
+            1,
+            3.0f32.to_bits(),
+            0.2f32.to_bits(),
+            0.1f32.to_bits(),
+            0,
+            3.0f32.to_bits(),
+            0.5f32.to_bits(),
+            0.3f32.to_bits(),
+            0,
+        ],
     })
 }
 

@@ -111,6 +111,9 @@ fn emitted_header_compiles_and_holds_the_exact_floats() {
         config,
         warnings: vec!["a warning line, as the verdict writes it".into()],
         notes: Vec::new(),
+        ae_live: None,
+        robustness: vec!["verdict: ok".into()],
+        routes: Vec::new(),
     });
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("gains.h"), text).unwrap();

@@ -153,23 +153,7 @@ impl CommandShaper {
     /// The command after the controller output `output`.
     #[inline]
     pub fn next(&mut self, output: Twist<f32>) -> Twist<f32> {
-        let linear = limit(
-            self.command.linear,
-            output.linear,
-            &self.limits.linear,
-            self.max_step.linear,
-        );
-        let angular = limit(
-            self.command.angular,
-            output.angular,
-            &self.limits.angular,
-            self.max_step.angular,
-        );
-        if linear.1 || angular.1 {
-            self.limited += 1;
-        }
-        self.command = Twist::new(linear.0, angular.0);
-        self.command
+        self.shape(output, |previous, u| previous + u)
     }
 
     /// The command `output` itself, within the rate and range (effort form on a live
@@ -177,20 +161,27 @@ impl CommandShaper {
     /// while no limit binds.
     #[inline]
     pub fn hold(&mut self, output: Twist<f32>) -> Twist<f32> {
+        self.shape(output, |_, u| u)
+    }
+
+    /// Both channels' `wanted(previous, output)` within their limits (see [`limit_to`]).
+    #[inline]
+    fn shape(&mut self, output: Twist<f32>, wanted: impl Fn(f32, f32) -> f32) -> Twist<f32> {
+        let (c, l, step) = (self.command, &self.limits, self.max_step);
         let linear = limit_to(
-            self.command.linear,
-            output.linear,
-            &self.limits.linear,
-            self.max_step.linear,
+            c.linear,
+            wanted(c.linear, output.linear),
+            &l.linear,
+            step.linear,
         );
         let angular = limit_to(
-            self.command.angular,
-            output.angular,
-            &self.limits.angular,
-            self.max_step.angular,
+            c.angular,
+            wanted(c.angular, output.angular),
+            &l.angular,
+            step.angular,
         );
         if linear.1 || angular.1 {
-            self.limited += 1;
+            self.limited = self.limited.saturating_add(1);
         }
         self.command = Twist::new(linear.0, angular.0);
         self.command
@@ -213,14 +204,8 @@ impl CommandShaper {
     }
 }
 
-/// `previous + increment` within `±max_step` of `previous` and within the range, and
-/// whether a limit changed it. A non-finite result is replaced by 0 (stop).
-#[inline]
-fn limit(previous: f32, increment: f32, limits: &ChannelLimits, max_step: f32) -> (f32, bool) {
-    limit_to(previous, previous + increment, limits, max_step)
-}
-
-/// `wanted` within `±max_step` of `previous` and within the range (see [`limit`]).
+/// `wanted` within `±max_step` of `previous` and within the range, and whether a limit
+/// changed it. A non-finite `wanted` is replaced by 0 (stop).
 #[inline]
 fn limit_to(previous: f32, wanted: f32, limits: &ChannelLimits, max_step: f32) -> (f32, bool) {
     if !wanted.is_finite() {
