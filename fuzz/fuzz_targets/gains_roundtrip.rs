@@ -70,8 +70,25 @@ fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
             linear: config(u)?,
             angular: config(u)?,
         },
+        ae_live: if u.arbitrary()? {
+            Some((
+                Fitness {
+                    linear: u.arbitrary()?,
+                    angular: u.arbitrary()?,
+                },
+                Fitness {
+                    linear: u.arbitrary()?,
+                    angular: u.arbitrary()?,
+                },
+            ))
+        } else {
+            None
+        },
         warnings: u.arbitrary()?,
         notes: u.arbitrary()?,
+        // The margins and verdict lines are the tuner's own text, not free input.
+        robustness: Vec::new(),
+        routes: u.arbitrary()?,
     })
 }
 
