@@ -248,8 +248,11 @@ pub fn analyse(
         let b = grid.get(i + 1).or(grid.last()).map_or(a, |g| g.theta);
         (a, b)
     };
-    // The winding of the whole circle is twice that of the half: quarter turns / 2.
-    let stable = s.resolved && s.quarter_turns == 0;
+    // The winding of the whole circle is twice that of the half: quarter turns / 2. The
+    // Schur–Cohn test on the characteristic polynomial decides where it applies: the
+    // sweep misreads a closed-loop pole a hair from the circle (a slow integral).
+    let winding = s.resolved && s.quarter_turns == 0;
+    let stable = schur_stable(model, c).unwrap_or(winding);
     let mut gain_margin = (f64::INFINITY, f64::INFINITY);
     for &i in &s.phase_crossings {
         let (a, b) = span(i);
@@ -330,4 +333,57 @@ pub fn analyse(
         mt,
         bandwidth,
     }
+}
+
+/// Whether `Q(w) = D_c·D_p + N_c·N_p` (in `w = z⁻¹`) has every zero outside the unit
+/// circle, i.e. the closed loop every pole inside it, by the Schur–Cohn recursion on the
+/// reversed polynomial; `None` for a degenerate polynomial (a zero leading coefficient
+/// the recursion cannot step past).
+pub fn schur_stable(plant: &ChannelModel, c: &ControllerPolynomials) -> Option<bool> {
+    let (nc, dc) = c.coefficients();
+    let mul = |a: &[f64], b: &[f64]| {
+        let mut out = vec![0.0; a.len() + b.len()];
+        for (i, x) in a.iter().enumerate() {
+            for (j, y) in b.iter().enumerate() {
+                if let Some(slot) = out.get_mut(i + j) {
+                    *slot += x * y;
+                }
+            }
+        }
+        out
+    };
+    let (mut q, other) = (mul(dc, &plant.denominator), mul(nc, &plant.numerator));
+    if other.len() > q.len() {
+        q.resize(other.len(), 0.0);
+    }
+    for (slot, v) in q.iter_mut().zip(&other) {
+        *slot += v;
+    }
+    let scale = q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    while q.last().is_some_and(|v| v.abs() <= 1e-14 * scale) {
+        q.pop();
+    }
+    // The closed loop's polynomial in z: Q's coefficients reversed.
+    let mut a: Vec<f64> = q.into_iter().rev().collect();
+    while a.len() > 1 {
+        let (first, last) = (*a.first()?, *a.last()?);
+        if last == 0.0 {
+            return None;
+        }
+        if first.abs() >= last.abs() {
+            return Some(false);
+        }
+        let n = a.len() - 1;
+        a = (0..n)
+            .map(|k| Some(last * a.get(k + 1)? - first * a.get(n - 1 - k)?))
+            .collect::<Option<Vec<f64>>>()?;
+        // Scaled back to a largest coefficient of 1: the products grow or shrink with
+        // the degree (a dead time of 63 samples) past what an f64 holds.
+        let m = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if !(m.is_finite() && m > 0.0) {
+            return None;
+        }
+        a.iter_mut().for_each(|v| *v /= m);
+    }
+    Some(true)
 }

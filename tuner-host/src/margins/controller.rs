@@ -36,6 +36,13 @@ pub struct ControllerPolynomials {
     denominator: [f64; 4],
 }
 
+impl ControllerPolynomials {
+    /// The numerator and denominator coefficients in `z⁻¹`, ascending.
+    pub fn coefficients(&self) -> (&[f64; 4], &[f64; 4]) {
+        (&self.numerator, &self.denominator)
+    }
+}
+
 /// `a·b` for polynomials whose product has degree 3 at most.
 fn times(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
     let mut out = [0.0; 4];
