@@ -1,5 +1,6 @@
 """A ROS 2 robot on another DDS implementation: Eclipse Cyclone DDS (PyPI `cyclonedds`,
-which bundles the C library), with the ROS 2 message types written out as IDL structs.
+which bundles the C library), with the ROS 2 message types written out as IDL structs
+(examples/sim/ros2_msgs.py).
 
 It takes `geometry_msgs/msg/TwistStamped` on `/cmd_vel` and publishes `nav_msgs/msg/Odometry`
 on `/odom` at 50 Hz: a first-order velocity robot (time constant 0.1 s, no delay), the
@@ -12,12 +13,9 @@ usage: python3 ros2_cyclone_robot.py DOMAIN_ID SECONDS
 import math
 import sys
 import time
-from dataclasses import dataclass, field
+from pathlib import Path
 
-import cyclonedds.idl.annotations as annotate
 from cyclonedds.domain import DomainParticipant
-from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, float64, int32, uint32
 from cyclonedds.pub import DataWriter
 from cyclonedds.qos import Policy, Qos
 from cyclonedds.sub import DataReader
@@ -25,91 +23,11 @@ from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
 
-@dataclass
-@annotate.final
-class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
-    sec: int32
-    nanosec: uint32
-
-
-@dataclass
-@annotate.final
-class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
-    stamp: Time
-    frame_id: str
-
-
-@dataclass
-@annotate.final
-class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
-    x: float64
-    y: float64
-    z: float64
-
-
-@dataclass
-@annotate.final
-class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
-    linear: Vector3
-    angular: Vector3
-
-
-@dataclass
-@annotate.final
-class TwistStamped(IdlStruct, typename="geometry_msgs::msg::dds_::TwistStamped_"):
-    header: Header
-    twist: Twist
-
-
-@dataclass
-@annotate.final
-class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
-    x: float64
-    y: float64
-    z: float64
-
-
-@dataclass
-@annotate.final
-class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
-    x: float64
-    y: float64
-    z: float64
-    w: float64
-
-
-@dataclass
-@annotate.final
-class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
-    position: Point
-    orientation: Quaternion
-
-
-@dataclass
-@annotate.final
-class PoseWithCovariance(
-    IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"
-):
-    pose: Pose
-    covariance: array[float64, 36]
-
-
-@dataclass
-@annotate.final
-class TwistWithCovariance(
-    IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"
-):
-    twist: Twist
-    covariance: array[float64, 36]
-
-
-@dataclass
-@annotate.final
-class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
-    header: Header
-    child_frame_id: str
-    pose: PoseWithCovariance
-    twist: TwistWithCovariance
+# The message types, shared with the physics simulator (examples/sim/ros2_msgs.py): the
+# names and field orders of the ROS 2 `.msg` files as Cyclone DDS IDL structs.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples" / "sim"))
+from ros2_msgs import Header, Odometry, Point, Pose, PoseWithCovariance, Quaternion  # noqa: E402
+from ros2_msgs import Time, Twist, TwistStamped, TwistWithCovariance, Vector3  # noqa: E402
 
 
 PERIOD_S = 0.02

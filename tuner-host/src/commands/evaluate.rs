@@ -97,12 +97,8 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         && args.plant_config.is_none()
         && plant_name.name() == file.plant
     {
-        plant_model::AnyPlant::from_words(&file.plant, &file.plant_params).map_err(|e| {
-            Failure::new(format!(
-                "--gains {}: PLANT_PARAMS: {e}",
-                args.gains.display()
-            ))
-        })?
+        file.tuned_plant()
+            .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?
     } else {
         plants::load(plant_name, args.plant_config.as_deref())?
     };
