@@ -119,16 +119,15 @@ pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) 
         "Reproduce with (the same seed gives the same bytes; `tuner-host` is installed by \
          `cargo install --locked --path tuner-host` from the repository, or run it as \
          `cargo run --release -p tuner-host -- ...`):\n\n```sh\n{command}\n```\n\n\
-         - seed: {}\n- plant: `{plant}`{}\n- algorithm: `{}`\n- generations: {} of {} \
-         individuals, {} evaluations{}\n\n",
+         - seed: {}\n- plant: `{plant}`{}\n- algorithm: `{}`\n- generations: {}; \
+         {} evaluations{}\n\n",
         settings.seed,
         plant_config.map_or_else(String::new, |c| format!(
             ", parameters from `{}` (`--plant-config`)",
             c.display()
         )),
         settings.algorithm,
-        result.history.len(),
-        settings.population,
+        run_files::generations_text(settings, result),
         result.evaluations,
         if result.interrupted {
             " (interrupted by Ctrl-C: the outputs cover the generations run)"
@@ -145,7 +144,7 @@ pub fn markdown(run: &Run<'_>, steps: &[(&str, &EpisodeReport)], figures: bool) 
         );
     }
     md.push_str("## Result\n\nThe paper's Table 3 for this run (AE = mean |error| on the route, from rest; linear in m/s, angular in rad/s):\n\n");
-    md.push_str(&run_files::summary_markdown(settings.experiment, result));
+    md.push_str(&run_files::summary_markdown(settings, plant, result));
     md.push('\n');
     md.push_str(&verdict_markdown(verdict));
     md.push_str("## Figures\n\n");

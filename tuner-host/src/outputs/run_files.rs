@@ -7,6 +7,8 @@ use super::float_text;
 use crate::evaluation::ClosedLoop;
 use crate::genome::Channel;
 use crate::run::{RunResult, RunSettings};
+use crate::search::ep_plus::EpPlusSettings;
+use crate::search::ga::GaSettings;
 use crate::verdict::Verdict;
 use plant_model::Sample;
 use std::fmt::Write as _;
@@ -140,10 +142,21 @@ pub const GENERATIONS_HEADER: [&str; 12] = [
     "best_angular",
 ];
 
-/// The paper's Table 3 for one experiment, as markdown.
-pub fn summary_markdown(experiment: u8, result: &RunResult) -> String {
+/// What a results table calls the run: `Experiment <N> on <plant>` for the paper's EP
+/// (one of its experiment presets), `<algorithm> on <plant>` for any other search.
+pub fn run_name(settings: &RunSettings, plant: &str) -> String {
+    match settings.algorithm.split_whitespace().next() {
+        Some("ep") | None => format!("Experiment {} on {plant}", settings.experiment),
+        Some(algorithm) => format!("{algorithm} on {plant}"),
+    }
+}
+
+/// The paper's Table 3 for one run, as markdown: its first column names the run
+/// ([`run_name`]).
+pub fn summary_markdown(settings: &RunSettings, plant: &str, result: &RunResult) -> String {
+    let run = run_name(settings, plant);
     let mut md = String::from(
-        "| Experiment | Type | k_p | k_i | k_d | AE train | AE test |\n|---|---|---|---|---|---|---|\n",
+        "| Run | Type | k_p | k_i | k_d | AE train | AE test |\n|---|---|---|---|---|---|---|\n",
     );
     for channel in Channel::BOTH {
         let g = result.best.gains(channel);
@@ -152,7 +165,7 @@ pub fn summary_markdown(experiment: u8, result: &RunResult) -> String {
             Channel::Angular => "Angular",
         };
         md.push_str(&format!(
-            "| {experiment} | {name} | {:.2e} | {:.2e} | {:.2e} | {:.4} | {:.4} |\n",
+            "| {run} | {name} | {:.2e} | {:.2e} | {:.2e} | {:.4} | {:.4} |\n",
             g.kp,
             g.ki,
             g.kd,
@@ -161,6 +174,97 @@ pub fn summary_markdown(experiment: u8, result: &RunResult) -> String {
         ));
     }
     md
+}
+
+/// How many generations the run had and of how many individuals, saying where a
+/// generation differs from `settings.population` and why: `100 of 20 individuals`, or
+/// `98 of 20 individuals, except 40 at generation 0 (the first generation) and 40 at
+/// generation 59 (a restart: ...)`.
+pub fn generations_text(settings: &RunSettings, result: &RunResult) -> String {
+    let population = settings.population;
+    let last = result.history.len().saturating_sub(1);
+    let algorithm = settings
+        .algorithm
+        .split_whitespace()
+        .next()
+        .unwrap_or_default();
+    let why = |i: usize, size: usize| -> String {
+        if i == 0 {
+            " (the first generation)".to_string()
+        } else if i == last && size < population {
+            " (the last, cut to the evaluation budget)".to_string()
+        } else if algorithm == "ep-plus" {
+            // EP+ draws a fresh first generation once every pool has been emptied, after
+            // `patience` generations without progress (search::ep_plus).
+            format!(
+                " (a restart: every pool had stalled for {} generations)",
+                EpPlusSettings::default().patience
+            )
+        } else if algorithm == "ga" {
+            format!(
+                " (the {} elites carried over without a new evaluation)",
+                GaSettings::default().elites
+            )
+        } else {
+            String::new()
+        }
+    };
+    // (size, why, generations) of the generations that differ, by first appearance.
+    let mut odd: Vec<(usize, String, Vec<usize>)> = Vec::new();
+    for (i, generation) in result.history.iter().enumerate() {
+        let size = generation.individuals.len();
+        if size == population {
+            continue;
+        }
+        let reason = why(i, size);
+        match odd.iter_mut().find(|(s, r, _)| *s == size && *r == reason) {
+            Some((_, _, at)) => at.push(i),
+            None => odd.push((size, reason, vec![i])),
+        }
+    }
+    let mut text = format!("{} of {population} individuals", result.history.len());
+    let parts: Vec<String> = odd
+        .iter()
+        .map(|(size, reason, at)| {
+            let plural = if at.len() == 1 { "" } else { "s" };
+            format!("{size} at generation{plural} {}{reason}", ranges(at))
+        })
+        .collect();
+    if !parts.is_empty() {
+        let _ = write!(text, ", except {}", join_and(&parts));
+    }
+    text
+}
+
+/// Ascending generation numbers as ranges: `0 and 59`, `1–38`, `3, 7–9 and 12`.
+fn ranges(at: &[usize]) -> String {
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for &i in at {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == i => *end = i,
+            _ => runs.push((i, i)),
+        }
+    }
+    let items: Vec<String> = runs
+        .iter()
+        .map(|&(a, b)| {
+            if a == b {
+                a.to_string()
+            } else {
+                format!("{a}–{b}")
+            }
+        })
+        .collect();
+    join_and(&items)
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn join_and(items: &[String]) -> String {
+    match items.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    }
 }
 
 /// Writes `generations.csv`, `summary.csv`, `summary.md`, `step_train.csv` and
@@ -239,12 +343,11 @@ pub fn write_outputs(
         &dir.join("summary.md"),
         durability,
         &format!(
-            "{}\nseed {}, {}, {} generations of {}\n",
-            summary_markdown(settings.experiment, result),
+            "{}\nseed {}, {}, generations: {}\n",
+            summary_markdown(settings, closed_loop.plant().name(), result),
             settings.seed,
             settings.algorithm,
-            result.history.len(),
-            settings.population
+            generations_text(settings, result)
         ),
     )?;
     for (name, route) in [

@@ -10,7 +10,13 @@
 //! Rewritten again for added lines only (issue 26, margins): `evaluate`'s two `margins`
 //! lines, and in `gains.rs` and `report.md` those lines, the `verdict:` line and the
 //! margins' warnings; every `generations.csv`, `summary.csv`, `step_*.csv` and
-//! `compare.md` hash is unchanged, so every result is.
+//! `compare.md` hash is unchanged, so every result is. Rewritten again for prose (issue 28,
+//! first use 5 and 6; issue 26 in compare): the results tables of `report.md` and
+//! `summary.md` name the run (`Experiment 3 on husky`, `ga on husky`) and their
+//! generation count says where a generation differs from the population; `compare.md`
+//! labels its train numbers and adds the margins table. Every `report.md`, `summary.md`
+//! and the `compare.md` hash changed, no other file: gains files, CSVs and `evaluate`
+//! are byte-equal.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
 
 use std::fmt::Write as _;

@@ -59,21 +59,23 @@ fn compare_writes_one_row_per_algorithm_and_seed_the_same_for_any_thread_count()
         lines.next(),
         Some("algorithm,init,seed,evaluations,kp_linear,ki_linear,kd_linear,kp_angular,ki_angular,kd_angular,ae_train_linear,ae_train_angular,ae_test_linear,ae_test_angular,ae_unseen_linear,ae_unseen_angular,\
               train_ae_after_25,train_ae_after_50,train_ae_after_100,train_ae_after_200,\
-              train_ae_after_400,train_ae_after_1000,train_ae_after_2000,wall_s")
+              train_ae_after_400,train_ae_after_1000,train_ae_after_2000,\
+              gm_db_linear,pm_deg_linear,ms_linear,gm_db_angular,pm_deg_angular,ms_angular,wall_s")
     );
     let full: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(full.len(), 7 * 2);
     for row in &full {
-        assert_eq!(row.len(), 24);
+        assert_eq!(row.len(), 30);
         let takes_init = matches!(row[0], "ga" | "pso" | "ep-plus");
         assert_eq!(row[1], if takes_init { "uniform" } else { "" });
     }
-    // Without `init` and the anytime columns (budget.rs checks those).
+    // Without `init`, the anytime columns (budget.rs checks those) and the margins
+    // (results_tables.rs).
     let rows: Vec<Vec<&str>> = full
         .iter()
         .map(|r| {
             let mut r = r.clone();
-            r.drain(16..23);
+            r.drain(16..29);
             r.remove(1);
             r
         })

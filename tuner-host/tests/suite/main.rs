@@ -34,6 +34,7 @@ mod identify_table;
 mod lanes_isa;
 mod margins;
 mod plot;
+mod results_tables;
 mod routes;
 mod simc_integrating;
 mod support;

@@ -287,7 +287,7 @@ fn report_embeds_the_figures_and_its_command_line_reproduces_them() {
     let report = read(&out.join("report.md"));
     assert!(report.contains("seed: 1"), "{report}");
     assert!(report.contains("plant: `morse-like`"), "{report}");
-    assert!(report.contains("| Experiment | Type | k_p | k_i | k_d | AE train | AE test |"));
+    assert!(report.contains("| Run | Type | k_p | k_i | k_d | AE train | AE test |"));
     let links: Vec<&str> = report
         .split("](")
         .skip(1)

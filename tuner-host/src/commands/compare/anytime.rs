@@ -61,8 +61,12 @@ pub fn markdown_table(rows: &[CompareRow], run_budget: usize) -> String {
         return String::new();
     }
     let mut md = String::from(
-        "\nAnytime: median over seeds of the best training score (train AE, linear + angular, \
-         with the default objective) after N evaluations, read off each run's history.\n\n\
+        "\nAnytime: median over seeds of the best evaluated genome's training score (train \
+         AE, linear + angular, with the default objective) after N evaluations, read off each \
+         run's history. With the default objective it equals the emitted gains' train AE \
+         above for every search but ep, which emits the best linear triple paired with the \
+         best angular triple (the paper's per-channel selection), a pairing it may never \
+         have evaluated.\n\n\
          | algorithm |",
     );
     for b in &budgets {

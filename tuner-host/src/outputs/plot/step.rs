@@ -7,6 +7,7 @@ use super::canvas::{
 };
 use crate::genome::Channel;
 use plant_model::{ChannelMetrics, EpisodeReport, Route, Sample, StepMetrics, SAMPLE_TIME_S};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 const SIZE: (u32, u32) = (1400, 920);
@@ -252,54 +253,70 @@ where
         BLACK.stroke_width(1),
     ))?;
     for step in &panel.metrics(channel).steps {
-        let Some(marks) = step_marks(panel, channel, step) else {
-            continue;
-        };
-        if let (Some(t10), Some(rise)) = (marks.t10_s, step.rise_time_s) {
-            let level = marks.base + 0.5 * (marks.target - marks.base);
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(t10, level), (t10 + f64::from(rise), level)],
-                VERMILLION.stroke_width(4),
-            )))?;
+        if let Some(marks) = step_marks(panel, channel, step) {
+            mark_step(&mut chart, channel, step, &marks, y.range)?;
         }
-        if step.overshoot_pct > 0.0 {
-            chart.draw_series(std::iter::once(TriangleMarker::new(
-                marks.peak,
-                6,
-                ORANGE.filled(),
-            )))?;
-        }
-        let window_s = STEADY_STATE_SAMPLES as f64 * f64::from(SAMPLE_TIME_S);
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![
-                ((marks.end_s - window_s).max(marks.start_s), marks.target),
-                (marks.end_s, marks.target),
-            ],
-            BLUISH_GREEN.stroke_width(4),
-        )))?;
-        // The note sits on the side of the plot away from where the response settles.
-        let (lo, hi) = y.range;
-        let note_y = if marks.target > (lo + hi) / 2.0 {
-            lo + 0.22 * (hi - lo)
-        } else {
-            hi - 0.03 * (hi - lo)
-        };
-        let note_x = marks.start_s + 0.3 * (marks.end_s - marks.start_s);
-        let mut note = MultiLineText::<_, String>::new((note_x, note_y), font(NOTE_PX));
-        note.push_line(match step.rise_time_s {
-            Some(r) => format!("rise {} s", format_value(f64::from(r))),
-            None => "rise: 90 % not reached".to_string(),
-        });
-        note.push_line(format!(
-            "overshoot {} %",
-            format_value(f64::from(step.overshoot_pct))
-        ));
-        note.push_line(format!(
-            "steady-state error {} {}",
-            format_value(f64::from(step.steady_state_error)),
-            unit(channel)
-        ));
-        chart.draw_series(std::iter::once(note))?;
     }
+    Ok(())
+}
+
+/// One step's marks on its panel: the rise time, the overshoot peak, the steady-state
+/// window, and a note with their values on the side away from where the response
+/// settles (`y_range`: the panel's velocity axis).
+fn mark_step<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    channel: Channel,
+    step: &StepMetrics,
+    marks: &StepMarks,
+    y_range: (f64, f64),
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    if let (Some(t10), Some(rise)) = (marks.t10_s, step.rise_time_s) {
+        let level = marks.base + 0.5 * (marks.target - marks.base);
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(t10, level), (t10 + f64::from(rise), level)],
+            VERMILLION.stroke_width(4),
+        )))?;
+    }
+    if step.overshoot_pct > 0.0 {
+        chart.draw_series(std::iter::once(TriangleMarker::new(
+            marks.peak,
+            6,
+            ORANGE.filled(),
+        )))?;
+    }
+    let window_s = STEADY_STATE_SAMPLES as f64 * f64::from(SAMPLE_TIME_S);
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![
+            ((marks.end_s - window_s).max(marks.start_s), marks.target),
+            (marks.end_s, marks.target),
+        ],
+        BLUISH_GREEN.stroke_width(4),
+    )))?;
+    // The note sits on the side of the plot away from where the response settles.
+    let (lo, hi) = y_range;
+    let note_y = if marks.target > (lo + hi) / 2.0 {
+        lo + 0.22 * (hi - lo)
+    } else {
+        hi - 0.03 * (hi - lo)
+    };
+    let note_x = marks.start_s + 0.3 * (marks.end_s - marks.start_s);
+    let mut note = MultiLineText::<_, String>::new((note_x, note_y), font(NOTE_PX));
+    note.push_line(match step.rise_time_s {
+        Some(r) => format!("rise {} s", format_value(f64::from(r))),
+        None => "rise: 90 % not reached".to_string(),
+    });
+    note.push_line(format!(
+        "overshoot {} %",
+        format_value(f64::from(step.overshoot_pct))
+    ));
+    note.push_line(format!(
+        "steady-state error {} {}",
+        format_value(f64::from(step.steady_state_error)),
+        unit(channel)
+    ));
+    chart.draw_series(std::iter::once(note))?;
     Ok(())
 }
