@@ -29,7 +29,7 @@ fn text(bytes: &[u8]) -> String {
 }
 
 fn read(path: &Path) -> String {
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    std::fs::read_to_string(path).expect("a file the run writes")
 }
 
 /// Individuals per generation, from `generations.csv`.
