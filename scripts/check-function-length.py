@@ -20,9 +20,9 @@ LIMIT = 80
 # Functions that are over the limit and are being split on another branch. Each entry is
 # "path::function"; the lead empties this list when those branches merge.
 ALLOWED = {
-    # being split on branch `identify` (issue 28, a helper's split of identify's command)
+    # being split on a parallel helper's branch (issue 28, item 6: identify's command)
     "tuner-host/src/commands/identify.rs::command",
-    # being split on branch `ros2-stages` (issue 28, a helper's split of ros2 tune/evaluate)
+    # being split on a parallel helper's branch (issue 28, item 6: ros2 tune and evaluate)
     "tuner-host/src/commands/ros2/tune.rs::command",
     "tuner-host/src/commands/ros2/evaluate.rs::command",
 }
@@ -161,6 +161,8 @@ def main(argv):
             key = f"{path.as_posix()}::{name}"
             if length > limit and key not in ALLOWED:
                 over.append(f"{path.as_posix()}:{line}: fn {name} is {length} lines (limit {limit})")
+            elif length <= limit and key in ALLOWED:
+                print(f"note: {key} is {length} lines now: remove it from ALLOWED")
     for line in over:
         print(line, file=sys.stderr)
     if over:
