@@ -1,5 +1,5 @@
 //! The subcommands, one file each, its options (clap `Args`) beside the code that runs
-//! it: [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`], and
+//! it (a long one keeps its stages in a folder of the same name: `tune/`, `compare/`): [`tune`] (the default, no subcommand), [`evaluate`], [`compare`], [`plant`], [`identify`], and
 //! with feature `ros2`, `ros2` (`robot`, `evaluate`, `tune` on a live robot). Each returns an
 //! exit code or a [`crate::failure::Failure`]; [`crate::cli`] dispatches to them.
 //!
