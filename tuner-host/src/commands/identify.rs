@@ -182,7 +182,7 @@ fn new_folder(out: &Path) -> Option<&Path> {
 
 /// Checks, before the fit, that `out` can be written: in its folder, or where its missing
 /// folder will be made.
-fn probe_out(out: &Path) -> Result<(), Failure> {
+pub(crate) fn probe_out(out: &Path) -> Result<(), Failure> {
     match new_folder(out) {
         Some(dir) => probe_output_dir(dir),
         None => probe_writable_file(out),

@@ -4,6 +4,7 @@
 //! Ctrl-C. Every way out of a live command leaves a zero command as the last one sent.
 
 pub mod evaluate;
+pub mod excite;
 mod fleet;
 pub mod limits;
 mod live_objective;
@@ -37,6 +38,8 @@ pub enum Ros2Command {
     Evaluate(evaluate::EvaluateArgs),
     /// Tune the gains on the live robot, one episode per candidate.
     Tune(Box<tune::TuneArgs>),
+    /// Run an open-loop step test on the live robot, record it and identify the plant.
+    Excite(Box<excite::ExciteArgs>),
 }
 
 /// Runs a `ros2` subcommand.
@@ -48,6 +51,7 @@ pub fn command(args: &Ros2Args, command_line: &str) -> Result<u8, Failure> {
         Ros2Command::Robot(a) => robot::command(a),
         Ros2Command::Evaluate(a) => evaluate::command(a),
         Ros2Command::Tune(a) => tune::command(a, command_line),
+        Ros2Command::Excite(a) => excite::command(a),
     }
 }
 

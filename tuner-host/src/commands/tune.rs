@@ -13,6 +13,7 @@ use crate::outputs::{emit, report, run_files};
 use crate::routes::Routes;
 use crate::run::{self, RunSettings};
 use crate::search::ep::{EpSettings, Mutation};
+use crate::search::warm_start::WarmStart;
 use crate::search::{Algorithm, Init, Limits, SearchBox};
 use crate::verdict;
 use clap::Args;
@@ -136,6 +137,9 @@ pub struct External<'a> {
     pub objective: &'a mut (dyn Objective + Send),
     /// The stop flag the caller's Ctrl-C handler sets (a process has one handler).
     pub stop: Arc<AtomicBool>,
+    /// With `--init simc`: the warm start found on the robot (its step test counted in
+    /// `experiments`), used instead of a step test on the plant model.
+    pub warm_start: Option<WarmStart>,
 }
 
 /// [`command`], optionally on an [`External`] objective; also returns the run's result
@@ -299,6 +303,7 @@ pub fn command_with(
     let mut own: Box<dyn Objective + Send>;
     // A live run's candidates are scored on a robot: its files cannot be made again.
     let live = external.is_some();
+    let found_warm = external.as_ref().and_then(|e| e.warm_start);
     let (stop, objective): (Arc<AtomicBool>, &mut (dyn Objective + Send)) = match external {
         Some(e) => (e.stop, e.objective),
         None => {
@@ -329,9 +334,11 @@ pub fn command_with(
         }
         _ => objective,
     };
-    let mut optimizer = algorithm
-        .build_with(ep_settings, SearchBox::default(), &plant, init)
-        .map_err(Failure::new)?;
+    let mut optimizer = match found_warm {
+        Some(w) => algorithm.build_warm(ep_settings, SearchBox::default(), &plant, Some(w)),
+        None => algorithm.build_with(ep_settings, SearchBox::default(), &plant, init),
+    }
+    .map_err(Failure::new)?;
     let limits = Limits {
         generations,
         evaluations: budget,

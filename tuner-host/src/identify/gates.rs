@@ -178,8 +178,13 @@ pub fn saturation(name: &str, fit: &ChannelFit, segments: &[Series], noise: f64)
     held_at_limit(name, segments)
 }
 
-/// A command that takes many values (a controller's output) and sits at its largest
-/// |value| for over 5 % of the log: held at a saturation limit.
+/// Below this share of the time off the limit in values that last one sample, a command
+/// is a step sequence (ramped or not), not a controller's output.
+const FLEETING_SHARE: f64 = 0.25;
+
+/// A command that takes many values (a controller's output: one sample each for at least
+/// [`FLEETING_SHARE`] of the time off the limit) and sits at its largest |value| for over
+/// 5 % of the log: held at a saturation limit.
 fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
     let changes: Vec<(f64, f64)> = segments.iter().flat_map(|s| s.changes.clone()).collect();
     let limit = changes.iter().fold(0.0_f64, |m, c| m.max(c.1.abs()));
@@ -191,7 +196,7 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
     if values.len() < 20 || limit <= 0.0 {
         return None;
     }
-    let (mut at, mut total) = (0.0, 0.0);
+    let (mut at, mut total, mut fleeting) = (0.0, 0.0, 0.0);
     for s in segments {
         let end = s.t_s.last().copied().unwrap_or(0.0);
         for (i, &(t, u)) in s.changes.iter().enumerate() {
@@ -200,8 +205,17 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
             total += span;
             if u.abs() >= limit * (1.0 - 1e-9) {
                 at += span;
+            } else if span < 1.5 * SAMPLE_TIME_S {
+                fleeting += span;
             }
         }
+    }
+    // Many values, yet nearly all the time off the limit spent on held levels: a step
+    // test whose steps an acceleration limit made ramps (`ros2 excite`), whose ramps'
+    // values each last one sample. A controller's output moves most of that time.
+    let other = total - at;
+    if fleeting < FLEETING_SHARE * other {
+        return None;
     }
     (total > 0.0 && at / total > 0.05).then(|| {
         format!(

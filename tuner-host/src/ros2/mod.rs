@@ -12,7 +12,8 @@
 //! - [`wait`]: waiting for a sample with a deadline and a stop flag;
 //! - [`safety`]: the command's limits, the abort rule, rest;
 //! - [`abort`], [`distance`]: every rule that aborts an episode, and why it did;
-//! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`;
+//! - [`live`]: the odometry-paced loop, the robot seen as a `Plant`, and the open-loop run;
+//! - [`excitation`]: the step sequence `ros2 excite` runs open loop;
 //! - [`timing`]: latency and period jitter per episode;
 //! - [`bag`]: episodes recorded as ROS 2 bags (MCAP) that `identify` reads;
 //! - [`fleet`]: several robots in one run, a thread each;
@@ -23,6 +24,7 @@
 pub mod abort;
 pub mod bag;
 pub mod distance;
+pub mod excitation;
 pub mod fleet;
 pub mod link;
 pub mod live;

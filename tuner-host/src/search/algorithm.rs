@@ -115,6 +115,29 @@ impl Algorithm {
                 ))
             }
         };
+        self.build_warm(ep, space, plant, warm)
+    }
+
+    /// The optimizer as [`Self::build_with`] builds it, its first generation around
+    /// `warm` when given (a warm start found elsewhere: `ros2 tune --init simc`'s step
+    /// test on the robot), else uniform.
+    ///
+    /// # Errors
+    /// A classical rule's experiment failed on `plant`, or a warm start for an algorithm
+    /// that does not take one.
+    pub fn build_warm(
+        self,
+        ep: EpSettings,
+        space: SearchBox,
+        plant: &AnyPlant,
+        warm: Option<WarmStart>,
+    ) -> Result<Box<dyn Optimizer + Send>, String> {
+        if warm.is_some() && !self.takes_init() {
+            return Err(format!(
+                "--init simc applies to ep-plus, ga and pso, not {}",
+                self.name()
+            ));
+        }
         Ok(match self {
             Algorithm::Ep => Box::new(Ep::new(ep)),
             Algorithm::Ga => {

@@ -66,7 +66,8 @@ pub enum Source {
 }
 
 impl Source {
-    fn label(self) -> &'static str {
+    /// Where the limit came from, as the limits line says it.
+    pub fn label(self) -> &'static str {
         match self {
             Source::CommandLine => "command line",
             Source::Robot(RobotProfile::ClearpathA200) => "--robot clearpath-a200",

@@ -22,7 +22,7 @@ use crate::outputs::atomic as output;
 use crate::outputs::emit;
 use crate::ros2::timing::Timing;
 use crate::search::ep::Mutation;
-use crate::search::Algorithm;
+use crate::search::{Algorithm, Init};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -60,6 +60,11 @@ pub struct TuneArgs {
     /// robot is driven along these instead of the paper's.
     #[arg(long, value_name = "FILE.toml")]
     pub routes: Option<PathBuf>,
+    /// First generation (ep-plus, ga, pso): `uniform`, or `simc`: around the SIMC gains
+    /// of `ros2 excite`'s step test on the robot, identified as `fopdt` (60 s, counted as
+    /// 10 episodes of the budget; bag and PLANT.toml kept in `--out`; docs/excite.md).
+    #[arg(long, value_enum, value_name = "INIT")]
+    pub init: Option<Init>,
     /// Seed of every random choice of the run.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
@@ -131,6 +136,16 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         (None, true) => Spread::RoundRobin,
         (None, false) => Spread::Free,
     };
+    let warm_start = super::excite::init_for_tune(
+        args.init,
+        args.algorithm,
+        &robots,
+        settings,
+        args.seed,
+        &out,
+        args.budget,
+        &stop,
+    )?;
     let fleet = fleet::connect(
         robots,
         settings,
@@ -157,8 +172,8 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         experiment: None,
         algorithm: args.algorithm,
         budget: Some(args.budget),
-        // The live robot's search starts as the offline default does (uniform).
-        init: None,
+        // Uniform, as offline, unless `--init simc` (then around the robot's warm start).
+        init: args.init,
         objective: ObjectiveArgs {
             fitness: FitnessKind::Ae,
             robust: 0,
@@ -191,6 +206,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         Some(External {
             objective: &mut live,
             stop: stop.clone(),
+            warm_start,
         }),
     );
     let wall_s = started.elapsed().as_secs_f64();

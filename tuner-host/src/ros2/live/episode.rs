@@ -5,7 +5,7 @@
 use super::{measurement, Robot, ODOMETRY_TIMEOUT};
 use crate::evaluation::fitness::convert_config;
 use crate::evaluation::ScalarKind;
-use crate::ros2::abort::{Abort, Watch};
+use crate::ros2::abort::{Abort, AbortRules, Watch};
 use crate::ros2::bag::{BagError, EpisodeBag};
 use crate::ros2::link::{self, CommandType};
 use crate::ros2::msg::{self, Odometry, Time};
@@ -50,7 +50,8 @@ impl End {
 #[derive(Debug)]
 pub struct Episode {
     /// Its scores (from the samples taken before the end; an aborted or stopped episode
-    /// counts the rest as diverged, so it is unfit); `None` if it never started.
+    /// counts the rest as diverged, so it is unfit); `None` if it never started or ran
+    /// open loop ([`Robot::open_loop`]).
     pub report: Option<EpisodeReport>,
     /// How it ended.
     pub end: End,
@@ -127,6 +128,68 @@ impl Robot {
             limited,
             bag,
         })
+    }
+
+    /// Runs `commands` open loop from rest, one per odometry, and records them with the
+    /// odometry as a bag: the step test of `ros2 excite`. Each command is held to the
+    /// velocity and acceleration limits (the `[controller]` setup's effort form: the
+    /// command is sent as given, within them). No setpoint, so the error rules of a
+    /// closed loop (`--abort-error`, RMS, oscillation) do not apply; `--max-distance`
+    /// does, and every way out sends zero. The episode's `report` is `None`.
+    pub fn open_loop(&mut self, commands: &[Twist<f32>], stop: &AtomicBool) -> Episode {
+        let bag = match EpisodeBag::new(&self.topics.cmd, self.stamped(), &self.topics.odom) {
+            Ok(b) => b,
+            Err(e) => return self.failed_before_start(End::Failed(e.0)),
+        };
+        let (odom0, at0) = match self.wait_for_rest(stop) {
+            Ok(v) => v,
+            Err(end) => return self.failed_before_start(end),
+        };
+        let no_error_rule = AbortRules {
+            rms: f32::INFINITY,
+            oscillation: f32::INFINITY,
+            max_distance_m: self.settings.abort.max_distance_m,
+        };
+        let mut plant = LivePlant {
+            shaper: CommandShaper::new(self.settings.limits.for_setup(&self.setup)),
+            form: CommandForm::Effort,
+            watch: Watch::new(f32::INFINITY, no_error_rule),
+            setpoints: commands.to_vec(),
+            k: 0,
+            stop,
+            end: None,
+            timing: Timing::default(),
+            bag: Some(bag),
+            last_command: Twist::new(0.0, 0.0),
+            received_at: at0,
+            robot: self,
+        };
+        plant.record_odometry(&odom0);
+        if let Some(why) = plant
+            .watch
+            .push(Twist::new(0.0, 0.0), measurement(&odom0), odom0.planar_position())
+        {
+            plant.finish(End::Aborted(why));
+        }
+        for &u in commands {
+            if plant.end.is_some() {
+                break;
+            }
+            plant.step(u);
+        }
+        let end = plant.end.take().unwrap_or(End::Completed);
+        let timing = std::mem::take(&mut plant.timing);
+        let limited = plant.shaper.limited();
+        let bag = plant.bag.take();
+        drop(plant);
+        self.stop();
+        Episode {
+            report: None,
+            end,
+            timing,
+            limited,
+            bag,
+        }
     }
 
     fn stamped(&self) -> bool {
