@@ -54,7 +54,13 @@ impl Plan {
         let rest = periods.min(periods_of(REST_S));
         let inner = periods.saturating_sub(2 * rest);
         let mut rng = TunerRng::seed_from_u64(self.seed);
-        let linear = channel(self.amplitude.linear, self.hold_s, &LINEAR_HOLDS, inner, &mut rng);
+        let linear = channel(
+            self.amplitude.linear,
+            self.hold_s,
+            &LINEAR_HOLDS,
+            inner,
+            &mut rng,
+        );
         let angular = channel(
             self.amplitude.angular,
             self.hold_s,
@@ -150,8 +156,13 @@ mod tests {
         let c = plan().commands();
         assert_eq!(c.len(), 3000);
         let rest = periods_of(REST_S);
-        assert!(c[..rest].iter().chain(&c[c.len() - rest..]).all(|t| *t == Twist::new(0.0, 0.0)));
-        assert!(c.iter().all(|t| t.linear.abs() <= 0.8 && t.angular.abs() <= 0.8));
+        assert!(c[..rest]
+            .iter()
+            .chain(&c[c.len() - rest..])
+            .all(|t| *t == Twist::new(0.0, 0.0)));
+        assert!(c
+            .iter()
+            .all(|t| t.linear.abs() <= 0.8 && t.angular.abs() <= 0.8));
         assert_eq!(c, plan().commands());
         let other = Plan { seed: 8, ..plan() }.commands();
         assert_ne!(c, other);
@@ -171,7 +182,11 @@ mod tests {
                 assert!(changes(&u, split, u.len()) >= 3, "seed {seed}");
             }
             // Also at the shortest length it allows.
-            let short = Plan { seconds: p.min_seconds(), ..p }.commands();
+            let short = Plan {
+                seconds: p.min_seconds(),
+                ..p
+            }
+            .commands();
             let split = short.len() * 7 / 10;
             for u in [
                 short.iter().map(|t| t.linear).collect::<Vec<_>>(),

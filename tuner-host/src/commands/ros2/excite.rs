@@ -25,8 +25,8 @@ use crate::ros2::excitation::{travel_m, Plan};
 use crate::ros2::link::Topics;
 use crate::ros2::live::{End, LoopSettings, Robot};
 use crate::search::space::SearchBox;
-use crate::search::{Algorithm, Init};
 use crate::search::warm_start::WarmStart;
+use crate::search::{Algorithm, Init};
 use pid_nostd::Twist;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -152,8 +152,18 @@ impl StepTestArgs {
             AMPLITUDE_OF_MAX.angular * l.max_angular_rad_s,
         );
         for (flag, given, max, slot) in [
-            ("--linear", self.linear, l.max_linear_m_s, &mut amplitude.linear),
-            ("--angular", self.angular, l.max_angular_rad_s, &mut amplitude.angular),
+            (
+                "--linear",
+                self.linear,
+                l.max_linear_m_s,
+                &mut amplitude.linear,
+            ),
+            (
+                "--angular",
+                self.angular,
+                l.max_angular_rad_s,
+                &mut amplitude.angular,
+            ),
         ] {
             if let Some(v) = given {
                 if !(v > 0.0 && v <= max) {
@@ -246,7 +256,12 @@ pub fn run_step_test(
 /// identify on the step test's bag: `--command velocity` (it is `cmd_vel`), its gates.
 fn identify_bag(args: &ExciteArgs, bag: &Path, topics: &Topics) -> Result<u8, Failure> {
     identify_command::command(&identify_args(
-        bag, &args.out, topics, args.model, args.min_fit, args.force,
+        bag,
+        &args.out,
+        topics,
+        args.model,
+        args.min_fit,
+        args.force,
     ))
 }
 
@@ -349,9 +364,8 @@ pub fn warm_start(
     );
     identify_command::command(&args)?;
     let plant = plants::load(PlantName::Fopdt, Some(&plant_toml))?;
-    let warm = WarmStart::simc(&plant, &SearchBox::default()).map_err(|e| {
-        Failure::new(format!("--init simc on {}: {e}", plant_toml.display()))
-    })?;
+    let warm = WarmStart::simc(&plant, &SearchBox::default())
+        .map_err(|e| Failure::new(format!("--init simc on {}: {e}", plant_toml.display())))?;
     Ok(WarmStart {
         experiments: episodes,
         ..warm

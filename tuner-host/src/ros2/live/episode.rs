@@ -165,10 +165,11 @@ impl Robot {
             robot: self,
         };
         plant.record_odometry(&odom0);
-        if let Some(why) = plant
-            .watch
-            .push(Twist::new(0.0, 0.0), measurement(&odom0), odom0.planar_position())
-        {
+        if let Some(why) = plant.watch.push(
+            Twist::new(0.0, 0.0),
+            measurement(&odom0),
+            odom0.planar_position(),
+        ) {
             plant.finish(End::Aborted(why));
         }
         for &u in commands {
