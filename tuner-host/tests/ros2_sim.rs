@@ -242,3 +242,99 @@ fn the_own_robot_path_script_scores_every_path_live() {
         assert!(figures.iter().all(|v| v.is_finite() && *v < 1.0), "{row}");
     }
 }
+
+/// The own-robot path with `ros2 excite` as its step test (issue 27: "ros2 excite produces
+/// a PLANT.toml on which the one-loop issue's path holds"): the step test on the physics
+/// Husky in lockstep, identified; gains tuned on that PLANT.toml under the robustness
+/// bound of docs/own-robot.md; those gains run live on a fresh simulator track the
+/// training route and repeat what they did offline within a factor (the model is rough:
+/// a skid-steer's turning is no linear lag).
+#[test]
+fn ros2_excite_on_the_physics_husky_gives_a_plant_whose_gains_track_it_live() {
+    let _one = serial();
+    if !have_sim() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let domain = "194";
+    let spawn_sim = || {
+        Process(
+            sim(&["--lockstep", "--domain-id", domain, "--seconds", "120"])
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("the simulator starts"),
+        )
+    };
+    let sim_for_excite = spawn_sim();
+    let o = run(
+        &[
+            "ros2",
+            "excite",
+            "--lockstep",
+            "--domain-id",
+            domain,
+            "--out",
+            "id.toml",
+        ],
+        dir.path(),
+    );
+    drop(sim_for_excite);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for channel in ["linear", "angular"] {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(&format!("channel={channel} ")))
+            .unwrap_or_else(|| panic!("no {channel} line in {out}"))
+            .to_string();
+        // The Husky goes at about the commanded speed (linear) and turns at a gain under
+        // one; identify's own gate already held the fit over 50 %.
+        assert!((0.6..1.3).contains(&field(&line, "gain")), "{line}");
+        assert!(field(&line, "fit_percent") > 50.0, "{line}");
+    }
+    let o = run(
+        &[
+            "--algorithm",
+            "ep-plus",
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "id.toml",
+            "--max-ms",
+            "1.4",
+            "--budget",
+            "600",
+            "--emit",
+            "gains.rs",
+            "--out",
+            "tune",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _sim = spawn_sim();
+    let o = run(
+        &[
+            "ros2",
+            "evaluate",
+            "--lockstep",
+            "--gains",
+            "gains.rs",
+            "--route",
+            "train",
+            "--domain-id",
+            domain,
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = stdout(&o).lines().next().unwrap_or_default().to_string();
+    // Tracked: the committed morse-like gains score 0.04 / 0.05 here; a robot that did
+    // not move scores 0.3 per channel.
+    for key in ["ae_linear", "ae_angular"] {
+        let ae = field(&line, key);
+        assert!(ae.is_finite() && ae < 0.06, "{line}");
+    }
+}
