@@ -264,8 +264,24 @@ fn tune_init_simc_runs_the_step_test_on_the_robot_counts_it_and_starts_from_its_
     let csv = std::fs::read_to_string(dir.path().join("run/episodes.csv")).expect("episodes");
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert!((1..=4).contains(&rows.len()), "{csv}");
-    // The first candidate is the SIMC rule's gains on the identified plant, as the
-    // offline `--algorithm simc` computes them on that file.
+    // The first candidate is the SIMC rule's gains on the identified plant without its
+    // output range (velocity form: the rule then sees the integration the PID output
+    // drives), as the offline `--algorithm simc` computes them on that file so edited.
+    let text = std::fs::read_to_string(&plant).expect("the plant");
+    let unlimited: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("output_min =") {
+                "output_min = -inf".to_string()
+            } else if l.starts_with("output_max =") {
+                "output_max = inf".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.path().join("unlimited.toml"), unlimited).expect("written");
     let o = run(
         &[
             "--algorithm",
@@ -273,7 +289,7 @@ fn tune_init_simc_runs_the_step_test_on_the_robot_counts_it_and_starts_from_its_
             "--plant",
             "fopdt",
             "--plant-config",
-            "run/excite-plant.toml",
+            "unlimited.toml",
             "--emit",
             "simc.rs",
             "--out",

@@ -28,6 +28,7 @@ use crate::search::space::SearchBox;
 use crate::search::warm_start::WarmStart;
 use crate::search::{Algorithm, Init};
 use pid_nostd::Twist;
+use plant_model::{AnyPlant, ChannelLimits, CommandForm};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
@@ -363,13 +364,36 @@ pub fn warm_start(
         false,
     );
     identify_command::command(&args)?;
-    let plant = plants::load(PlantName::Fopdt, Some(&plant_toml))?;
+    let plant = rule_plant(plants::load(PlantName::Fopdt, Some(&plant_toml))?)?;
     let warm = WarmStart::simc(&plant, &SearchBox::default())
         .map_err(|e| Failure::new(format!("--init simc on {}: {e}", plant_toml.display())))?;
     Ok(WarmStart {
         experiments: episodes,
         ..warm
     })
+}
+
+/// The plant the SIMC rule's step experiment runs on: the identified one, in velocity
+/// form without its output range. With the range (the largest command of the step test),
+/// the rule's step of the PID output ramps the accumulated command into the limit, the
+/// response settles, and the rule reads a self-regulating plant and gives the positional
+/// PID's gains, which are unstable in velocity form (measured: every one of 190
+/// candidates around them aborted on the physics Husky). Without it the step ramps on,
+/// and the rule reads the integrating plant the PID output really drives, as it does on
+/// `morse-like` (whose accumulator is unlimited).
+///
+/// # Errors
+/// The plant refuses the setup (it cannot: the range is the only change).
+fn rule_plant(plant: AnyPlant) -> Result<AnyPlant, Failure> {
+    let mut setup = plant.controller_setup();
+    if setup.command != CommandForm::Velocity {
+        return Ok(plant);
+    }
+    setup.linear = ChannelLimits::symmetric(f32::INFINITY);
+    setup.angular = ChannelLimits::symmetric(f32::INFINITY);
+    plant
+        .with_controller(setup)
+        .map_err(|e| Failure::new(format!("--init simc: {e}")))
 }
 
 /// `ros2 tune --init`: with `simc`, the step test on the first robot of `robots` (the
