@@ -137,6 +137,9 @@ pub struct External<'a> {
     pub objective: &'a mut (dyn Objective + Send),
     /// The stop flag the caller's Ctrl-C handler sets (a process has one handler).
     pub stop: Arc<AtomicBool>,
+    /// With `--init simc`: the warm start found on the robot (its step test counted in
+    /// `experiments`), used instead of a step test on the plant model.
+    pub warm_start: Option<crate::search::warm_start::WarmStart>,
 }
 
 /// [`command`], optionally on an [`External`] objective; also returns the run's result

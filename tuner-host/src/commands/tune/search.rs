@@ -38,6 +38,7 @@ pub(super) fn run(
 ) -> Result<Searched, Failure> {
     let mut own: Box<dyn Objective + Send>;
     let live = external.is_some();
+    let found_warm = external.as_ref().and_then(|e| e.warm_start);
     let (stop, objective): (Arc<AtomicBool>, &mut (dyn Objective + Send)) = match external {
         Some(e) => (e.stop, e.objective),
         None => {
@@ -60,10 +61,12 @@ pub(super) fn run(
         _ => objective,
     };
     let options = &plan.options;
-    let mut optimizer = options
-        .algorithm
-        .build_with(options.ep, SearchBox::default(), &plan.plant, options.init)
-        .map_err(Failure::new)?;
+    let algorithm = options.algorithm;
+    let mut optimizer = match found_warm {
+        Some(w) => algorithm.build_warm(options.ep, SearchBox::default(), &plan.plant, Some(w)),
+        None => algorithm.build_with(options.ep, SearchBox::default(), &plan.plant, options.init),
+    }
+    .map_err(Failure::new)?;
     let started = Instant::now();
     let result = drive(args, plan, optimizer.as_mut(), &mut *objective, &stop)?;
     let (ae_live, stopped_live) = if live && !result.interrupted {
