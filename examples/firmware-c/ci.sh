@@ -4,7 +4,9 @@
 #  2. the C library for both Cortex-M targets (thumbv7em-none-eabihf, thumbv6m-none-eabi),
 #     and the production sketch linked against each;
 #  3. the C firmware under QEMU (Cortex-M4F, mps2-an386) and on the host (cc): both print
-#     what `tuner-host evaluate --gains gains.h` prints, byte for byte;
+#     what `tuner-host evaluate --gains gains.h` prints, byte for byte; and the same for an
+#     identified velocity-form plant (GAINS_PLANT_PARAMS) and for routes of a user's own
+#     (GAINS_ROUTES);
 #  4. a bad gains.h: exit 1, one line naming the field;
 #  5. flash/RAM figures (figures.sh).
 # The header's freshness and the panic-never link of the library are checked elsewhere
@@ -77,6 +79,39 @@ cat "$tmp/m4-identified.txt"
 diff "$tmp/host-evaluate-identified.txt" "$tmp/m4-identified.txt"
 diff "$tmp/host-evaluate-identified.txt" "$tmp/host-identified.txt"
 echo "= tuner-host evaluate --gains <identified velocity-form gains.h>, byte for byte (QEMU and host)"
+
+step "routes of the user's own (GAINS_ROUTES) = tuner-host evaluate"
+# Tuned on a routes file (0.8 m/s and 0.5 rad/s, a ramp: not the paper's routes), the
+# header carries them; both builds replay them (pid_route_init_words).
+"$tuner" --algorithm ep-plus --budget 60 --routes "$root/tuner-host/tests/fixtures/firmware_routes.toml" \
+    --emit "$tmp/routes.h" --out "$tmp/routes-run" --quiet >/dev/null
+grep -q '^#define GAINS_ROUTES_LEN 21u$' "$tmp/routes.h"
+evaluate "$tmp/routes.h" >"$tmp/host-evaluate-routes.txt"
+"$fw/run.sh" "$tmp/routes.h" >"$tmp/m4-routes.txt"
+"$fw/run.sh" --host "$tmp/routes.h" >"$tmp/host-routes.txt"
+cat "$tmp/m4-routes.txt"
+diff "$tmp/host-evaluate-routes.txt" "$tmp/m4-routes.txt"
+diff "$tmp/host-evaluate-routes.txt" "$tmp/host-routes.txt"
+# The same gains on the paper's routes (the header without GAINS_ROUTES) score otherwise.
+sed '/^static const uint32_t GAINS_ROUTES\[\] = {$/,/^#define GAINS_ROUTES_LEN /d' \
+    "$tmp/routes.h" >"$tmp/no-routes.h"
+"$fw/run.sh" --host "$tmp/no-routes.h" >"$tmp/host-no-routes.txt"
+if diff -q "$tmp/host-routes.txt" "$tmp/host-no-routes.txt" >/dev/null; then
+    echo "firmware-c: the same lines with and without GAINS_ROUTES: the routes were not replayed" >&2
+    exit 1
+fi
+echo "= tuner-host evaluate --gains <gains.h tuned on --routes>, byte for byte (QEMU and host)"
+# Words that are no routes (a shape of 7): exit 1, one line saying which.
+sed 's|^    0x00000000u, /\* train\[0\].shape = |    0x00000007u, /* train[0].shape = |' \
+    "$tmp/routes.h" >"$tmp/bad-routes.h"
+status=0
+"$fw/run.sh" --host "$tmp/bad-routes.h" >/dev/null 2>"$tmp/bad-routes.txt" || status=$?
+message=$(grep '^firmware-c: ' "$tmp/bad-routes.txt" || true)
+echo "exit $status: $message"
+if [ "$status" -ne 1 ] || [ "$message" != "firmware-c: GAINS_ROUTES refused: routes was refused" ]; then
+    echo "firmware-c: bad GAINS_ROUTES were not refused as expected" >&2
+    exit 1
+fi
 
 step "a gains.h with a negative gain: exit 1, one line naming the field"
 sed 's/\.ki = [0-9.e-]*f/.ki = -1.0f/' "$fw/gains/gains.h" >"$tmp/bad.h"

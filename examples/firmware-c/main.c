@@ -1,8 +1,9 @@
 /*
  * The tuned controller in C, proved the way the Rust firmware is (SPEC §6): the closed
  * loop of `tuner-host evaluate` -- pid-nostd's DualPid<f32> through the C library against
- * the plant-model preset GAINS_PLANT, from rest, over the paper's train and test routes --
- * printing one line per route:
+ * the plant-model preset GAINS_PLANT (with GAINS_PLANT_PARAMS when the header has them),
+ * from rest, over the train and test routes (the header's GAINS_ROUTES when it has them,
+ * a file tuned on `--routes`; else the paper's) -- printing one line per route:
  *
  *   route=<train|test> ae_linear=<v> ae_angular=<v>
  *
@@ -27,6 +28,7 @@
 /* Caller-owned storage: statics, zeroed until initialised. */
 static DualPidF32 pid;
 static PidPlant plant;
+static PidRoute current_route;
 
 /* plant_model's divergence rule: a measurement beyond the limit, or not finite. */
 static int valid(PidTwistF32 y) {
@@ -40,10 +42,10 @@ static int valid(PidTwistF32 y) {
  * float sum of |e_k| in order, over the number of samples. From a divergence on, every
  * sample scores PID_DIVERGED_ERROR and the plant is no longer run.
  */
-static PidTwistF32 episode_ae(uint32_t route) {
+static PidTwistF32 episode_ae(const PidRoute *route) {
     dual_pid_reset(&pid);
     pid_plant_reset(&plant);
-    const uint32_t samples = pid_route_samples(route);
+    const uint32_t samples = pid_route_len(route);
     PidTwistF32 y = {0.0f, 0.0f};
     float sum_linear = 0.0f, sum_angular = 0.0f;
     int diverged = 0;
@@ -51,7 +53,7 @@ static PidTwistF32 episode_ae(uint32_t route) {
         if (!diverged && !valid(y)) {
             diverged = 1;
         }
-        const PidTwistF32 r = pid_route_setpoint(route, k);
+        const PidTwistF32 r = pid_route_at(route, k);
         PidTwistF32 scored = y;
         if (diverged) {
             scored.linear = r.linear + (float)PID_DIVERGED_ERROR;
@@ -88,6 +90,33 @@ static int fail(const char *what, int32_t status) {
     return 1;
 }
 
+/* Route `which` (PID_ROUTE_TRAIN or PID_ROUTE_TEST) of the gains file into current_route. */
+static int32_t load_route(uint32_t which) {
+#ifdef GAINS_ROUTES_LEN
+    /* The very routes the gains were tuned and tested on (--routes). */
+    return pid_route_init_words(&current_route, which, GAINS_ROUTES, GAINS_ROUTES_LEN);
+#else
+    return pid_route_init(&current_route, which);
+#endif
+}
+
+/* Runs route `which` and prints its line: 0, or 1 with a message on stderr. */
+static int run_route(const char *name, uint32_t which) {
+    const int32_t status = load_route(which);
+    if (status != PID_OK) {
+#ifdef GAINS_ROUTES_LEN
+        return fail("GAINS_ROUTES refused", status);
+#else
+        return fail("the paper's route refused", status);
+#endif
+    }
+    if (print_ae_line(name, episode_ae(&current_route)) != 0) {
+        fputs("firmware-c: cannot write to stdout\n", stderr);
+        return 1;
+    }
+    return 0;
+}
+
 int main(void) {
 #ifdef GAINS_PLANT_PARAMS_LEN
     /* The very plant the gains were tuned on: its parameters and [controller] section. */
@@ -112,9 +141,7 @@ int main(void) {
         fputs("firmware-c: GAINS_SAMPLE_TIME_S differs from the configuration's\n", stderr);
         return 1;
     }
-    if (print_ae_line("train", episode_ae(PID_ROUTE_TRAIN)) != 0 ||
-        print_ae_line("test", episode_ae(PID_ROUTE_TEST)) != 0) {
-        fputs("firmware-c: cannot write to stdout\n", stderr);
+    if (run_route("train", PID_ROUTE_TRAIN) != 0 || run_route("test", PID_ROUTE_TEST) != 0) {
         return 1;
     }
     return fflush(stdout) == 0 ? 0 : 1;

@@ -7,7 +7,8 @@
 //! from the `CONFIG` line, sets `cfg(gains_scalar = "f32" | "i16f16")`; a file tuned on a
 //! `--plant-config` plant carries its parameters as `PLANT_PARAMS`, which sets
 //! `cfg(gains_plant_params)` (the firmware then rebuilds that plant, not the preset's
-//! defaults).
+//! defaults); one tuned on a `--routes` file carries its routes as `ROUTES`, which sets
+//! `cfg(gains_routes)` (the firmware then replays those, not the paper's).
 
 use std::path::{Path, PathBuf};
 use std::{env, fs, process};
@@ -16,6 +17,7 @@ const CONFIG_F32: &str = "pub const CONFIG: ::pid_nostd::DualPidConfig<f32> = ";
 const CONFIG_I16F16: &str =
     "pub const CONFIG: ::pid_nostd::DualPidConfig<::pid_nostd::fixed::types::I16F16> = ";
 const PLANT_PARAMS: &str = "pub const PLANT_PARAMS: &[u32] = ";
+const ROUTES: &str = "pub const ROUTES: &[u32] = ";
 
 fn main() {
     if let Err(message) = run() {
@@ -32,6 +34,7 @@ fn run() -> Result<(), String> {
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo::rustc-check-cfg=cfg(gains_scalar, values(\"f32\", \"i16f16\"))");
     println!("cargo::rustc-check-cfg=cfg(gains_plant_params)");
+    println!("cargo::rustc-check-cfg=cfg(gains_routes)");
 
     let gains = match env::var_os("GAINS_RS") {
         Some(path) if !path.is_empty() => PathBuf::from(path),
@@ -54,6 +57,9 @@ fn run() -> Result<(), String> {
     println!("cargo:rustc-cfg=gains_scalar=\"{scalar}\"");
     if text.lines().any(|l| l.starts_with(PLANT_PARAMS)) {
         println!("cargo:rustc-cfg=gains_plant_params");
+    }
+    if text.lines().any(|l| l.starts_with(ROUTES)) {
+        println!("cargo:rustc-cfg=gains_routes");
     }
     copy(&gains, &out.join("gains.rs"))?;
 

@@ -6,7 +6,8 @@
 #  3. runs the firmware under QEMU on the Cortex-M4F (f32, mps2-an386) and the Cortex-M0
 #     (I16F16, microbit) and diffs its lines with `tuner-host evaluate` on the same file:
 #     byte for byte; and the same on a plant identified from the committed bag
-#     (a gains file with PLANT_PARAMS);
+#     (a gains file with PLANT_PARAMS), and on routes of a user's own (a gains file with
+#     ROUTES, built with the panic-never handler);
 #  4. builds both binaries for both targets with the panic-never handler (links only if
 #     no panic is reachable), after clippy;
 #  5. prints flash/RAM and the update figures (figures.sh).
@@ -75,6 +76,29 @@ evaluate "$tmp/gains_identified.rs" >"$tmp/host-identified.txt"
 cat "$tmp/m4-identified.txt"
 diff "$tmp/host-identified.txt" "$tmp/m4-identified.txt"
 echo "= tuner-host evaluate --gains <identified plant's gains.rs>, byte for byte"
+
+step "Cortex-M4F on routes of the user's own (ROUTES) = tuner-host evaluate"
+# Tuned on a routes file (0.8 m/s and 0.5 rad/s, a ramp: not the paper's routes), the file
+# carries them; the firmware replays them and prints what `evaluate` prints. Built with
+# the panic-never handler, so the link also proves the routes' reader panic-free, and run
+# as built. (~30 s: one firmware rebuild.)
+"$tuner" --algorithm ep-plus --budget 60 --routes "$root/tuner-host/tests/fixtures/firmware_routes.toml" \
+    --emit "$tmp/gains_routes.rs" --out "$tmp/routes-run" --quiet
+grep -q '^pub const ROUTES: &\[u32\] = &\[$' "$tmp/gains_routes.rs"
+(cd "$fw" && GAINS_RS="$tmp/gains_routes.rs" cargo build --release --locked --bin firmware --features panic-never)
+(cd "$fw" && GAINS_RS="$tmp/gains_routes.rs" timeout 300 cargo run --release --locked --bin firmware --features panic-never) >"$tmp/m4-routes.txt"
+evaluate "$tmp/gains_routes.rs" >"$tmp/host-routes.txt"
+cat "$tmp/m4-routes.txt"
+diff "$tmp/host-routes.txt" "$tmp/m4-routes.txt"
+# The same gains on the paper's routes (the file without ROUTES) score otherwise: the
+# lines above are the file's routes', not the built-in ones'.
+sed '/^pub const ROUTES: /,/^];$/d' "$tmp/gains_routes.rs" >"$tmp/gains_no_routes.rs"
+evaluate "$tmp/gains_no_routes.rs" >"$tmp/host-no-routes.txt"
+if diff -q "$tmp/host-routes.txt" "$tmp/host-no-routes.txt" >/dev/null; then
+    echo "firmware: the same lines with and without ROUTES: the routes were not replayed" >&2
+    exit 1
+fi
+echo "= tuner-host evaluate --gains <gains.rs tuned on --routes>, byte for byte"
 
 step "Cortex-M0 (I16F16) under QEMU microbit = tuner-host evaluate"
 (cd "$fw" && cargo build --release --locked --target thumbv6m-none-eabi --bin firmware)

@@ -143,6 +143,13 @@
 // The parameter words of `pid_plant_init_words` (`GAINS_PLANT_PARAMS`).
 #define PID_FIELD_PLANT_PARAMS 21
 
+// The route selector of `pid_route_init` and `pid_route_init_words` (`PID_ROUTE_TRAIN`,
+// `PID_ROUTE_TEST`).
+#define PID_FIELD_ROUTE 22
+
+// The route words of `pid_route_init_words` (`GAINS_ROUTES`).
+#define PID_FIELD_ROUTES 23
+
 // A field this version cannot name (a newer `pid-nostd` reported it).
 #define PID_FIELD_UNKNOWN 255
 
@@ -178,6 +185,18 @@
 #if defined(PID_NOSTD_PLANT)
 // The error scored for every sample from divergence on (`plant_model::DIVERGED_ERROR`).
 #define PID_DIVERGED_ERROR 1.0e6
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// 64-bit words of a `PidRoute`: a route of up to 32 segments (about 800 bytes on
+// x86-64, 660 on a Cortex-M) and the word that marks it initialised.
+#define PID_ROUTE_WORDS 112
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// Most words `pid_route_init_words` reads: the train route's segment count, then 4 words
+// for each of up to 32 segments of both routes (`plant_model::MAX_ROUTES_WORDS`).
+#define PID_ROUTES_MAX_WORDS 257
 #endif
 
 // Storage for one PID loop: a `static` or a local, of this size and `uint32_t`
@@ -280,6 +299,14 @@ typedef struct PidTermsF32 {
 typedef struct PidPlant {
   uint64_t opaque[PID_PLANT_WORDS];
 } PidPlant;
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// Storage for one route (caller-owned; zero is "not initialised"): the paper's
+// (`pid_route_init`) or one of a gains file's (`pid_route_init_words`).
+typedef struct PidRoute {
+  uint64_t opaque[PID_ROUTE_WORDS];
+} PidRoute;
 #endif
 
 #ifdef __cplusplus
@@ -433,6 +460,49 @@ uint32_t pid_route_samples(uint32_t route);
 // The setpoint of `route` at sample `k` (the last one held past the end; zeros for an
 // unknown route).
 struct PidTwistF32 pid_route_setpoint(uint32_t route, uint32_t k);
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// The paper's route `which` (`PID_ROUTE_TRAIN` or `PID_ROUTE_TEST`) into `route`. Returns
+// `PID_OK`, `PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE`, or the code of a refused pointer.
+//
+// # Safety
+// `route` is NULL or points to a `PidRoute` nothing else uses during the call.
+int32_t pid_route_init(struct PidRoute *route, uint32_t which);
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// Route `which` (`PID_ROUTE_TRAIN` or `PID_ROUTE_TEST`) of the routes in `words` (`count`
+// of them: a gains file's `GAINS_ROUTES`, as `plant_model::routes_to_words` wrote them,
+// for a file tuned on `--routes`) into `route`: the very route the gains were tuned or
+// tested on. Returns `PID_OK`, `PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE`,
+// `PID_ERROR_OTHER | PID_FIELD_ROUTES` for words that are not two routes (more than
+// `PID_ROUTES_MAX_WORDS` included), or the code of a refused pointer.
+//
+// # Safety
+// As for `pid_route_init`; `words` is NULL or valid for reads of `count` words.
+int32_t pid_route_init_words(struct PidRoute *route,
+                             uint32_t which,
+                             const uint32_t *words,
+                             size_t count);
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// Samples of the route in `route` (50 Hz); 0 when `route` is refused.
+//
+// # Safety
+// `route` is NULL, or points to a `PidRoute` that is zeroed or was passed to
+// `pid_route_init` or `pid_route_init_words`, and that nothing writes during the call.
+uint32_t pid_route_len(const struct PidRoute *route);
+#endif
+
+#if defined(PID_NOSTD_PLANT)
+// The setpoint of the route in `route` at sample `k` (the last one held past the end);
+// zeros when `route` is refused.
+//
+// # Safety
+// As for `pid_route_len`.
+struct PidTwistF32 pid_route_at(const struct PidRoute *route, uint32_t k);
 #endif
 
 #if defined(PID_NOSTD_PLANT)

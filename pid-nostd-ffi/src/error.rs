@@ -94,6 +94,11 @@ pub const PID_FIELD_OUT: i32 = 19;
 pub const PID_FIELD_PRESET: i32 = 20;
 /// The parameter words of `pid_plant_init_words` (`GAINS_PLANT_PARAMS`).
 pub const PID_FIELD_PLANT_PARAMS: i32 = 21;
+/// The route selector of `pid_route_init` and `pid_route_init_words` (`PID_ROUTE_TRAIN`,
+/// `PID_ROUTE_TEST`).
+pub const PID_FIELD_ROUTE: i32 = 22;
+/// The route words of `pid_route_init_words` (`GAINS_ROUTES`).
+pub const PID_FIELD_ROUTES: i32 = 23;
 /// A field this version cannot name (a newer `pid-nostd` reported it).
 pub const PID_FIELD_UNKNOWN: i32 = 0xFF;
 
@@ -101,7 +106,7 @@ pub const PID_FIELD_UNKNOWN: i32 = 0xFF;
 pub const PID_CHANNEL_ANGULAR: i32 = 0x1000;
 
 /// The fields, by code, as C and `pid-nostd` name them.
-const FIELDS: [(i32, &str); 21] = [
+const FIELDS: [(i32, &str); 23] = [
     (PID_FIELD_KP, "kp"),
     (PID_FIELD_KI, "ki"),
     (PID_FIELD_KD, "kd"),
@@ -123,6 +128,8 @@ const FIELDS: [(i32, &str); 21] = [
     (PID_FIELD_OUT, "out"),
     (PID_FIELD_PRESET, "preset"),
     (PID_FIELD_PLANT_PARAMS, "plant_params"),
+    (PID_FIELD_ROUTE, "route"),
+    (PID_FIELD_ROUTES, "routes"),
 ];
 
 /// The field code of a name `pid-nostd` reports.

@@ -28,8 +28,9 @@
 //! - Float ABI: `float` arguments and results; the library for
 //!   `thumbv7em-none-eabihf` is hard-float (`-mfloat-abi=hard -mfpu=fpv4-sp-d16`), the
 //!   `thumbv6m-none-eabi` one soft-float.
-//! - Feature `plant`: the plant-model presets, the paper's routes and the float formatter
-//!   of the Rust firmware, for the closed-loop proof in `examples/firmware-c`.
+//! - Feature `plant`: the plant-model presets, the routes (the paper's or a gains file's
+//!   `GAINS_ROUTES`) and the float formatter of the Rust firmware, for the closed-loop
+//!   proof in `examples/firmware-c`.
 //! - Feature `panic-handler` (default): on bare metal the library brings its
 //!   `#[panic_handler]`, unreachable (the panic-never check links every entry point
 //!   against a handler that does not exist). It is a symbol of its own (`rust_begin_unwind`):

@@ -1,13 +1,13 @@
 //! Feature `plant`: what the C firmware's closed-loop proof needs besides the controller —
-//! the `plant-model` presets, the paper's two routes and the Rust firmware's float
-//! formatter — so that a C program can run the episode `tuner-host evaluate` runs and
+//! the `plant-model` presets, the paper's two routes or a gains file's own
+//! (`GAINS_ROUTES`), and the Rust firmware's float formatter — so that a C program can run the episode `tuner-host evaluate` runs and
 //! print the same line, byte for byte.
 #![allow(unsafe_code)] // `#[no_mangle]`; every pointer goes through `crate::storage`.
 
 use crate::config::PidTwistF32;
 use crate::error::{
     self, PID_ERROR_MISALIGNED, PID_ERROR_NULL, PID_ERROR_OTHER, PID_ERROR_UNKNOWN_VALUE,
-    PID_FIELD_PLANT_PARAMS, PID_FIELD_PRESET, PID_FIELD_STORAGE,
+    PID_FIELD_PLANT_PARAMS, PID_FIELD_PRESET, PID_FIELD_ROUTE, PID_FIELD_ROUTES, PID_FIELD_STORAGE,
 };
 use crate::storage::{self, fits, magic, Storage};
 use core::fmt::{self, Write};
@@ -62,6 +62,40 @@ pub const PID_DIVERGENCE_LIMIT: f32 = 1.0e6;
 pub const PID_DIVERGED_ERROR: f32 = 1.0e6;
 const _: () = assert!(PID_DIVERGENCE_LIMIT == plant_model::DIVERGENCE_LIMIT);
 const _: () = assert!(PID_DIVERGED_ERROR == plant_model::DIVERGED_ERROR);
+
+/// 64-bit words of a `PidRoute`: a route of up to 32 segments (about 800 bytes on
+/// x86-64, 660 on a Cortex-M) and the word that marks it initialised.
+pub const PID_ROUTE_WORDS: usize = 112;
+
+/// Storage for one route (caller-owned; zero is "not initialised"): the paper's
+/// (`pid_route_init`) or one of a gains file's (`pid_route_init_words`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct PidRoute {
+    // `MaybeUninit`: as for `PidPlant`, the value written here has padding bytes.
+    opaque: [MaybeUninit<u64>; PID_ROUTE_WORDS],
+}
+
+// SAFETY: an array of `MaybeUninit<u64>` and nothing else; the size and alignment are asserted below.
+unsafe impl Storage for PidRoute {
+    type Value = Route;
+    const MAGIC: u32 = magic(*b"ROUT", size_of::<Route>());
+}
+const _: () = assert!(fits::<PidRoute, Route>(), "Route outgrew PID_ROUTE_WORDS");
+
+/// Not initialised (all zero), as a C `static` starts; for Rust callers.
+impl Default for PidRoute {
+    fn default() -> Self {
+        Self {
+            opaque: [MaybeUninit::new(0); PID_ROUTE_WORDS],
+        }
+    }
+}
+
+/// Most words `pid_route_init_words` reads: the train route's segment count, then 4 words
+/// for each of up to 32 segments of both routes (`plant_model::MAX_ROUTES_WORDS`).
+pub const PID_ROUTES_MAX_WORDS: usize = 257;
+const _: () = assert!(PID_ROUTES_MAX_WORDS == plant_model::MAX_ROUTES_WORDS);
 
 fn route(route: u32) -> Option<Route> {
     match route {
@@ -177,6 +211,88 @@ pub extern "C" fn pid_route_setpoint(route: u32, k: u32) -> PidTwistF32 {
     self::route(route).map_or(PidTwistF32::default(), |r| {
         r.setpoint(usize::try_from(k).unwrap_or(usize::MAX)).into()
     })
+}
+
+/// The paper's route `which` (`PID_ROUTE_TRAIN` or `PID_ROUTE_TEST`) into `route`. Returns
+/// `PID_OK`, `PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE`, or the code of a refused pointer.
+///
+/// # Safety
+/// `route` is NULL or points to a `PidRoute` nothing else uses during the call.
+#[no_mangle]
+pub unsafe extern "C" fn pid_route_init(route: *mut PidRoute, which: u32) -> i32 {
+    error::status((|| {
+        let value = self::route(which).ok_or(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE)?;
+        // SAFETY: `route` is NULL or a `PidRoute` nothing else uses (the contract).
+        unsafe { storage::init(route, value) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
+    })())
+}
+
+/// Route `which` (`PID_ROUTE_TRAIN` or `PID_ROUTE_TEST`) of the routes in `words` (`count`
+/// of them: a gains file's `GAINS_ROUTES`, as `plant_model::routes_to_words` wrote them,
+/// for a file tuned on `--routes`) into `route`: the very route the gains were tuned or
+/// tested on. Returns `PID_OK`, `PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE`,
+/// `PID_ERROR_OTHER | PID_FIELD_ROUTES` for words that are not two routes (more than
+/// `PID_ROUTES_MAX_WORDS` included), or the code of a refused pointer.
+///
+/// # Safety
+/// As for `pid_route_init`; `words` is NULL or valid for reads of `count` words.
+#[no_mangle]
+pub unsafe extern "C" fn pid_route_init_words(
+    route: *mut PidRoute,
+    which: u32,
+    words: *const u32,
+    count: usize,
+) -> i32 {
+    error::status((|| {
+        if which != PID_ROUTE_TRAIN && which != PID_ROUTE_TEST {
+            return Err(PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE);
+        }
+        if words.is_null() {
+            return Err(PID_ERROR_NULL | PID_FIELD_ROUTES);
+        }
+        if !words.is_aligned() {
+            return Err(PID_ERROR_MISALIGNED | PID_FIELD_ROUTES);
+        }
+        // A wrong count (a `sizeof` in bytes, say) is refused before the slice is made.
+        if count > PID_ROUTES_MAX_WORDS {
+            return Err(PID_ERROR_OTHER | PID_FIELD_ROUTES);
+        }
+        // SAFETY: not NULL, aligned, valid for `count` reads (the contract).
+        let words = unsafe { core::slice::from_raw_parts(words, count) };
+        let (train, test) = plant_model::routes_from_words(words)
+            .map_err(|_| PID_ERROR_OTHER | PID_FIELD_ROUTES)?;
+        let value = if which == PID_ROUTE_TRAIN { train } else { test };
+        // SAFETY: `route` is NULL or a `PidRoute` nothing else uses (the contract).
+        unsafe { storage::init(route, value) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
+    })())
+}
+
+/// Samples of the route in `route` (50 Hz); 0 when `route` is refused.
+///
+/// # Safety
+/// `route` is NULL, or points to a `PidRoute` that is zeroed or was passed to
+/// `pid_route_init` or `pid_route_init_words`, and that nothing writes during the call.
+#[no_mangle]
+pub unsafe extern "C" fn pid_route_len(route: *const PidRoute) -> u32 {
+    // SAFETY: the caller's contract is `get`'s, for the duration of this call.
+    match unsafe { storage::get(route) } {
+        Ok(route) => u32::try_from(route.len()).unwrap_or(u32::MAX),
+        Err(_) => 0,
+    }
+}
+
+/// The setpoint of the route in `route` at sample `k` (the last one held past the end);
+/// zeros when `route` is refused.
+///
+/// # Safety
+/// As for `pid_route_len`.
+#[no_mangle]
+pub unsafe extern "C" fn pid_route_at(route: *const PidRoute, k: u32) -> PidTwistF32 {
+    // SAFETY: the caller's contract is `get`'s, for the duration of this call.
+    match unsafe { storage::get(route) } {
+        Ok(route) => route.setpoint(usize::try_from(k).unwrap_or(usize::MAX)).into(),
+        Err(_) => PidTwistF32::default(),
+    }
 }
 
 /// A fixed buffer that `fmt::Write` fills (an `f32` never needs more than 32 bytes).

@@ -6,9 +6,12 @@
 
 use pid_nostd::Twist;
 use pid_nostd_ffi::config::PidTwistF32;
-use pid_nostd_ffi::error::{PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_OK};
+use pid_nostd_ffi::error::{
+    PID_ERROR_NULL, PID_ERROR_OTHER, PID_ERROR_UNKNOWN_VALUE, PID_FIELD_PRESET, PID_FIELD_ROUTE,
+    PID_FIELD_ROUTES, PID_FIELD_STORAGE, PID_OK,
+};
 use pid_nostd_ffi::plant::*;
-use plant_model::{AnyPlant, Plant, Route};
+use plant_model::{routes_to_words, AnyPlant, Plant, Route, Segment};
 
 fn format(x: f32) -> String {
     let mut buf = [0u8; 32];
@@ -64,6 +67,77 @@ fn routes_are_the_papers() {
         }
     }
     assert_eq!(pid_route_samples(2), 0);
+}
+
+/// Every setpoint of the route in `c`, as the C firmware walks it.
+fn walk(c: &PidRoute) -> Vec<Twist<f32>> {
+    // SAFETY: an initialised (or zeroed) `PidRoute`.
+    let n = unsafe { pid_route_len(c) };
+    // SAFETY: as above.
+    (0..n).map(|k| Twist::from(unsafe { pid_route_at(c, k) })).collect()
+}
+
+#[test]
+fn a_gains_files_routes_are_replayed_sample_for_sample() {
+    let train =
+        Route::new(&[Segment::step(2.0, 0.8, 0.5), Segment::step(1.0, -0.8, -0.5)]).unwrap();
+    let test = Route::new(&[Segment::ramp(1.5, 0.8, 0.5), Segment::step(1.0, 0.8, 0.5)]).unwrap();
+    let words = routes_to_words(&train, &test);
+    for (which, rust) in [(PID_ROUTE_TRAIN, &train), (PID_ROUTE_TEST, &test)] {
+        let mut c = PidRoute::default();
+        // SAFETY: a local `PidRoute` and `words.len()` words.
+        let status = unsafe { pid_route_init_words(&mut c, which, words.as_ptr(), words.len()) };
+        assert_eq!(status, PID_OK);
+        let expected: Vec<_> = rust.setpoints().map(|(_, r)| r).collect();
+        assert_eq!(walk(&c), expected);
+        // Past the end, the last setpoint is held.
+        // SAFETY: an initialised `PidRoute`.
+        let held = unsafe { pid_route_at(&c, 10_000) };
+        assert_eq!(Twist::from(held), *expected.last().unwrap());
+    }
+    // The paper's routes through the same storage: what the route-code functions give.
+    for which in [PID_ROUTE_TRAIN, PID_ROUTE_TEST] {
+        let mut c = PidRoute::default();
+        // SAFETY: a local `PidRoute`.
+        assert_eq!(unsafe { pid_route_init(&mut c, which) }, PID_OK);
+        let codes: Vec<_> = (0..pid_route_samples(which))
+            .map(|k| Twist::from(pid_route_setpoint(which, k)))
+            .collect();
+        assert_eq!(walk(&c), codes);
+    }
+}
+
+#[test]
+fn route_words_and_selectors_that_are_not_routes_are_refused() {
+    let words = routes_to_words(&Route::train(), &Route::test());
+    let mut c = PidRoute::default();
+    // A zeroed route is not initialised: no samples, zero setpoints.
+    assert!(walk(&c).is_empty());
+    // SAFETY: a zeroed `PidRoute`.
+    assert_eq!(Twist::from(unsafe { pid_route_at(&c, 0) }), Twist::new(0.0, 0.0));
+    let init = |c: &mut PidRoute, which: u32, w: &[u32]| {
+        // SAFETY: a local `PidRoute` and `w.len()` words.
+        unsafe { pid_route_init_words(c, which, w.as_ptr(), w.len()) }
+    };
+    assert_eq!(init(&mut c, 2, &words), PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE);
+    // SAFETY: a local `PidRoute`.
+    let status = unsafe { pid_route_init(&mut c, 7) };
+    assert_eq!(status, PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE);
+    let mut bad = words.to_vec();
+    bad[4] = 7; // a shape that is neither step nor ramp
+    assert_eq!(init(&mut c, 0, &bad), PID_ERROR_OTHER | PID_FIELD_ROUTES);
+    assert_eq!(init(&mut c, 1, &words[..6]), PID_ERROR_OTHER | PID_FIELD_ROUTES);
+    // More words than two routes of 32 segments: a byte count passed as a word count.
+    let long = vec![0u32; 258];
+    assert_eq!(init(&mut c, 0, &long), PID_ERROR_OTHER | PID_FIELD_ROUTES);
+    // SAFETY: NULL words are refused before any read.
+    let status = unsafe { pid_route_init_words(&mut c, 0, std::ptr::null(), 3) };
+    assert_eq!(status, PID_ERROR_NULL | PID_FIELD_ROUTES);
+    // SAFETY: NULL storage is refused.
+    let status = unsafe { pid_route_init(std::ptr::null_mut(), 0) };
+    assert_eq!(status, PID_ERROR_NULL | PID_FIELD_STORAGE);
+    // Nothing above initialised it.
+    assert!(walk(&c).is_empty());
 }
 
 #[test]

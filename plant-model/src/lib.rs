@@ -82,7 +82,10 @@ pub use metrics::{AverageError, ChannelMetrics, StepMetrics};
 pub use morse::{MorseLike, MorseLikeParams};
 pub use noise::SensorNoise;
 pub use plant::{AnyPlant, Plant};
-pub use route::{DynamicRouteConfig, Route, Segment, Shape, MAX_SEGMENTS};
+pub use route::{
+    routes_from_words, routes_to_words, DynamicRouteConfig, Route, RoutesWords, Segment, Shape,
+    MAX_ROUTES_WORDS, MAX_SEGMENTS,
+};
 pub use sopdt::{Sopdt, SopdtParams};
 pub use words::{Words, CONTROLLER_WORD_NAMES, MAX_WORDS};
 

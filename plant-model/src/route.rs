@@ -244,6 +244,90 @@ impl Route {
     }
 }
 
+/// Words per segment in [`routes_to_words`]: duration (s), linear and angular setpoint
+/// (`f32` bits), shape (0 step, 1 ramp).
+pub const SEGMENT_WORDS: usize = 4;
+
+/// Most words [`routes_to_words`] writes: the train route's segment count, then
+/// [`SEGMENT_WORDS`] for each of up to [`MAX_SEGMENTS`] segments of both routes (257).
+pub const MAX_ROUTES_WORDS: usize = 1 + 2 * MAX_SEGMENTS * SEGMENT_WORDS;
+
+/// A train and a test route as words, see [`routes_to_words`].
+pub type RoutesWords = heapless::Vec<u32, MAX_ROUTES_WORDS>;
+
+/// A train and a test route as the words a gains file carries (`ROUTES`, C
+/// `GAINS_ROUTES`): the train route's segment count, then per segment (the train
+/// route's, then the test route's) its duration, linear and angular setpoint as `f32`
+/// bits and its shape (0 step, 1 ramp). [`routes_from_words`] reads them back.
+pub fn routes_to_words(train: &Route, test: &Route) -> RoutesWords {
+    let mut words = RoutesWords::new();
+    // At most 1 + 2 × 32 × 4 words: every push fits.
+    let _ = words.push(train.segments().len() as u32);
+    for s in train.segments().iter().chain(test.segments()) {
+        for word in [
+            s.duration_s.to_bits(),
+            s.linear.to_bits(),
+            s.angular.to_bits(),
+            u32::from(s.shape == Shape::Ramp),
+        ] {
+            let _ = words.push(word);
+        }
+    }
+    words
+}
+
+/// The train and the test route back from [`routes_to_words`]'s words: what a firmware
+/// replays from its gains file.
+///
+/// # Errors
+/// [`PlantError::Invalid`] naming `ROUTES` (no words, more than [`MAX_ROUTES_WORDS`], a
+/// count that is not 1 + 4 per segment, a train count beyond the segments), `shape` (a
+/// word other than 0 or 1), `segments` (a route of none or more than [`MAX_SEGMENTS`])
+/// or a segment's bad field (see [`Segment::samples`]).
+pub fn routes_from_words(words: &[u32]) -> Result<(Route, Route), PlantError> {
+    let invalid = |name, reason| PlantError::Invalid { name, reason };
+    let (&train_count, rest) = words
+        .split_first()
+        .ok_or(invalid("ROUTES", "is empty: it starts with the train route's segment count"))?;
+    if words.len() > MAX_ROUTES_WORDS {
+        return Err(invalid(
+            "ROUTES",
+            "has more words than two routes of 32 segments take (257)",
+        ));
+    }
+    if rest.len() % SEGMENT_WORDS != 0 {
+        return Err(invalid(
+            "ROUTES",
+            "must be the train segment count, then 4 words per segment",
+        ));
+    }
+    let segments = rest.len() / SEGMENT_WORDS;
+    let train_count = usize::try_from(train_count).unwrap_or(usize::MAX);
+    if train_count > segments {
+        return Err(invalid(
+            "ROUTES",
+            "its train segment count exceeds the segments that follow",
+        ));
+    }
+    let mut train: heapless::Vec<Segment, MAX_SEGMENTS> = heapless::Vec::new();
+    let mut test: heapless::Vec<Segment, MAX_SEGMENTS> = heapless::Vec::new();
+    let too_many = invalid("segments", "a route needs 1 to 32 segments");
+    for (i, chunk) in rest.chunks_exact(SEGMENT_WORDS).enumerate() {
+        let &[d, l, a, shape] = chunk else {
+            continue;
+        };
+        let f = f32::from_bits;
+        let segment = match shape {
+            0 => Segment::step(f(d), f(l), f(a)),
+            1 => Segment::ramp(f(d), f(l), f(a)),
+            _ => return Err(invalid("shape", "must be 0 (step) or 1 (ramp)")),
+        };
+        let route = if i < train_count { &mut train } else { &mut test };
+        route.push(segment).map_err(|_| too_many)?;
+    }
+    Ok((Route::new(&train)?, Route::new(&test)?))
+}
+
 /// The setpoint at sample `j` (0-based) of a segment of `n` samples following `previous`.
 #[inline]
 fn segment_setpoint(segment: &Segment, previous: Twist<f32>, j: usize, n: usize) -> Twist<f32> {

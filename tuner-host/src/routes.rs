@@ -11,13 +11,10 @@
 //! output module for one optional setting.
 
 use crate::failure::Failure;
-use plant_model::route::{Segment, Shape};
+use plant_model::route::{Segment, SEGMENT_WORDS};
 use plant_model::{AnyPlant, Route};
 use std::path::Path;
 use std::sync::OnceLock;
-
-/// Words per segment in [`Routes::to_words`]: duration, linear, angular (f32 bits), shape.
-const SEGMENT_WORDS: usize = 4;
 
 /// A train and a test route.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,20 +67,10 @@ impl Routes {
 
     /// The routes as words for a gains file (`ROUTES`): the train route's segment count,
     /// then per segment (train's, then test's) its duration, linear and angular setpoint
-    /// as `f32` bits and its shape (0 step, 1 ramp).
+    /// as `f32` bits and its shape (0 step, 1 ramp); [`plant_model::routes_to_words`],
+    /// whose reader [`plant_model::routes_from_words`] the firmwares replay them with.
     pub fn to_words(&self) -> Vec<u32> {
-        let segments = self.train.segments().iter().chain(self.test.segments());
-        let mut words = vec![self.train.segments().len() as u32];
-        for s in segments {
-            let shape = u32::from(s.shape == Shape::Ramp);
-            words.extend([
-                s.duration_s.to_bits(),
-                s.linear.to_bits(),
-                s.angular.to_bits(),
-                shape,
-            ]);
-        }
-        words
+        plant_model::routes_to_words(&self.train, &self.test).to_vec()
     }
 
     /// What word `index` of [`Routes::to_words`] of `words` is, for the comment after it.
@@ -107,35 +94,15 @@ impl Routes {
         }
     }
 
-    /// The routes back from [`Routes::to_words`].
+    /// The routes back from [`Routes::to_words`], read as the firmwares read them
+    /// ([`plant_model::routes_from_words`]).
     ///
     /// # Errors
-    /// A word count or value that `to_words` does not write.
+    /// A word count or value that `to_words` does not write, named.
     pub fn from_words(words: &[u32]) -> Result<Self, String> {
-        let (&train, rest) = words.split_first().ok_or("ROUTES: empty")?;
-        if rest.len() % SEGMENT_WORDS != 0 || train as usize > rest.len() / SEGMENT_WORDS {
-            return Err(format!(
-                "ROUTES: {} words do not make segments",
-                words.len()
-            ));
-        }
-        let mut segments = Vec::new();
-        for w in rest.chunks_exact(SEGMENT_WORDS) {
-            let &[d, l, a, shape] = w else {
-                continue;
-            };
-            let f = f32::from_bits;
-            segments.push(match shape {
-                0 => Segment::step(f(d), f(l), f(a)),
-                1 => Segment::ramp(f(d), f(l), f(a)),
-                other => return Err(format!("ROUTES: shape {other} is not 0 or 1")),
-            });
-        }
-        let (train_segments, test_segments) = segments.split_at(train as usize);
-        Ok(Self {
-            train: route_of("train", train_segments)?,
-            test: route_of("test", test_segments)?,
-        })
+        let (train, test) = plant_model::routes_from_words(words)
+            .map_err(|e| format!("ROUTES ({} words): {e}", words.len()))?;
+        Ok(Self { train, test })
     }
 
     /// A `note:` for each setpoint `plant` cannot hold: beyond a velocity-form

@@ -25,7 +25,8 @@ pub use shortest::ShortestF32;
 pub mod shortest;
 
 /// The constants `tuner-host --emit` wrote: `SAMPLE_TIME_S`, `PLANT`, `LINEAR`,
-/// `ANGULAR` and `CONFIG`, and `PLANT_PARAMS` for a plant from `--plant-config`.
+/// `ANGULAR` and `CONFIG`, `PLANT_PARAMS` for a plant from `--plant-config` and `ROUTES`
+/// for routes from `--routes`.
 pub mod gains {
     include!(concat!(env!("OUT_DIR"), "/gains.rs"));
 }

@@ -22,6 +22,8 @@ enum Failure {
     UnknownPlant,
     #[cfg_attr(not(gains_plant_params), allow(dead_code))]
     PlantParams(PlantError),
+    #[cfg_attr(not(gains_routes), allow(dead_code))]
+    Routes(PlantError),
     Config(ConfigError),
     Output,
 }
@@ -36,6 +38,10 @@ impl fmt::Display for Failure {
             }
             Self::PlantParams(e) => {
                 f.write_str("PLANT_PARAMS: ")?;
+                fmt::Display::fmt(e, f)
+            }
+            Self::Routes(e) => {
+                f.write_str("ROUTES: ")?;
                 fmt::Display::fmt(e, f)
             }
             Self::Config(e) => {
@@ -59,11 +65,24 @@ fn plant() -> Result<AnyPlant, Failure> {
     AnyPlant::preset(gains::PLANT).ok_or(Failure::UnknownPlant)
 }
 
+/// The routes the gains were tuned and tested on: the file's.
+#[cfg(gains_routes)]
+fn routes() -> Result<(Route, Route), Failure> {
+    plant_model::routes_from_words(gains::ROUTES).map_err(Failure::Routes)
+}
+
+/// The routes the gains were tuned and tested on: the paper's.
+#[cfg(not(gains_routes))]
+fn routes() -> Result<(Route, Route), Failure> {
+    Ok((Route::train(), Route::test()))
+}
+
 fn run() -> Result<(), Failure> {
     let mut stdout = hio::hstdout().map_err(|()| Failure::Output)?;
     let mut plant = plant()?;
+    let (train, test) = routes()?;
     let mut pid: DualPid<GainsScalar> = DualPid::new(gains::CONFIG).map_err(Failure::Config)?;
-    for (name, route) in [("train", Route::train()), ("test", Route::test())] {
+    for (name, route) in [("train", train), ("test", test)] {
         let report = run_episode(&mut pid, &mut plant, &route);
         write_ae_line(&mut stdout, name, &report).map_err(|fmt::Error| Failure::Output)?;
     }

@@ -83,3 +83,53 @@ fn dynamic_routes_are_seeded_and_within_limits() {
         }
     }
 }
+
+/// The words of a gains file's `ROUTES` give back both routes, segment for segment and
+/// sample for sample; what `routes_to_words` never writes is refused, named.
+#[test]
+fn routes_words_round_trip_and_refuse_what_to_words_never_writes() {
+    use plant_model::{routes_from_words, routes_to_words, MAX_ROUTES_WORDS};
+    let train = Route::new(&[Segment::step(2.0, 0.8, 0.5), Segment::step(1.5, -0.8, -0.5)])
+        .unwrap();
+    let test = Route::new(&[Segment::ramp(3.0, 1.2, 0.9), Segment::step(2.0, 1.2, 0.9)]).unwrap();
+    let words = routes_to_words(&train, &test);
+    assert_eq!(words.len(), 1 + 4 * 4);
+    assert_eq!(words[0], 2);
+    assert_eq!(words[3 * 4], 1, "the test route's first segment is a ramp");
+    let (t, s) = routes_from_words(&words).unwrap();
+    assert_eq!((&t, &s), (&train, &test));
+    assert_eq!(s.setpoint(74), test.setpoint(74));
+    // The paper's routes too, and the largest pair (32 + 32 segments, 257 words).
+    let (t, s) = routes_from_words(&routes_to_words(&Route::train(), &Route::test())).unwrap();
+    assert_eq!((t, s), (Route::train(), Route::test()));
+    let full = [Segment::step(0.1, 0.2, 0.3); MAX_SEGMENTS];
+    let full = Route::new(&full).unwrap();
+    let words_full = routes_to_words(&full, &full);
+    assert_eq!(words_full.len(), MAX_ROUTES_WORDS);
+    assert_eq!(routes_from_words(&words_full).unwrap(), (full.clone(), full));
+
+    let name = |w: &[u32]| routes_from_words(w).unwrap_err().name();
+    assert_eq!(name(&[]), "ROUTES");
+    assert_eq!(name(&words[..6]), "ROUTES");
+    let mut bad = words.clone();
+    bad[0] = 9; // more train segments than there are
+    assert_eq!(name(&bad), "ROUTES");
+    let mut bad = words.clone();
+    bad[4] = 7;
+    assert_eq!(name(&bad), "shape");
+    let mut bad = words.clone();
+    bad[0] = 4; // every segment is the train route's: the test route has none
+    assert_eq!(name(&bad), "segments");
+    let mut bad = words.clone();
+    bad[1] = f32::NAN.to_bits();
+    assert_eq!(name(&bad), "duration_s");
+    let mut long = words_full.to_vec();
+    long.extend([0; 4]);
+    assert_eq!(name(&long), "ROUTES");
+    // 33 train segments: more than a route holds.
+    let mut many = vec![33];
+    for _ in 0..34 {
+        many.extend([0.1f32.to_bits(), 0, 0, 0]);
+    }
+    assert_eq!(name(&many), "segments");
+}

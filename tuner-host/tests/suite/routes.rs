@@ -207,7 +207,13 @@ fn the_words_give_back_the_routes_and_refuse_what_to_words_never_writes() {
     assert_eq!(Routes::from_words(&words).unwrap(), routes);
     let mut bad = words.clone();
     bad[4] = 7;
-    assert!(Routes::from_words(&bad).unwrap_err().contains("shape 7"));
+    assert!(
+        Routes::from_words(&bad)
+            .unwrap_err()
+            .contains("`shape`: must be 0 (step) or 1 (ramp)"),
+        "{:?}",
+        Routes::from_words(&bad)
+    );
     assert!(Routes::from_words(&words[..6]).is_err());
     assert!(Routes::from_words(&[]).is_err());
     // A train count beyond the segments.

@@ -197,7 +197,7 @@ fn write_routes(out: &mut String, file: &GainsFile) {
     let _ = writeln!(
         out,
         "/// The routes the gains were tuned (train) and tested on (`--routes`), for\n\
-         /// `tuner_host::routes::Routes::from_words`: the train route's segment count, then\n\
+         /// `plant_model::routes_from_words`: the train route's segment count, then\n\
          /// per segment its duration (s), linear and angular setpoint as `f32` bits and shape."
     );
     let _ = writeln!(out, "{ROUTES_OPEN}");
