@@ -93,7 +93,7 @@ cat "$tmp/m4-routes.txt"
 diff "$tmp/host-evaluate-routes.txt" "$tmp/m4-routes.txt"
 diff "$tmp/host-evaluate-routes.txt" "$tmp/host-routes.txt"
 # The same gains on the paper's routes (the header without GAINS_ROUTES) score otherwise.
-sed '/^static const uint32_t GAINS_ROUTES\[\] = {$/,/^#define GAINS_ROUTES_LEN /d' \
+sed '/^\/\* The routes the gains were tuned/,/^#define GAINS_ROUTES_LEN /d' \
     "$tmp/routes.h" >"$tmp/no-routes.h"
 "$fw/run.sh" --host "$tmp/no-routes.h" >"$tmp/host-no-routes.txt"
 if diff -q "$tmp/host-routes.txt" "$tmp/host-no-routes.txt" >/dev/null; then

@@ -92,8 +92,8 @@ cat "$tmp/m4-routes.txt"
 diff "$tmp/host-routes.txt" "$tmp/m4-routes.txt"
 # The same gains on the paper's routes (the file without ROUTES) score otherwise: the
 # lines above are the file's routes', not the built-in ones'.
-sed '/^pub const ROUTES: /,/^];$/d' "$tmp/gains_routes.rs" >"$tmp/gains_no_routes.rs"
-evaluate "$tmp/gains_no_routes.rs" >"$tmp/host-no-routes.txt"
+sed '/^\/\/\/ The routes the gains were tuned/,/^];$/d' "$tmp/gains_routes.rs" >"$tmp/gains_no_routes.rs"
+evaluate "$tmp/gains_no_routes.rs" >"$tmp/host-no-routes.txt" 2>/dev/null # its header is stale: a note
 if diff -q "$tmp/host-routes.txt" "$tmp/host-no-routes.txt" >/dev/null; then
     echo "firmware: the same lines with and without ROUTES: the routes were not replayed" >&2
     exit 1

@@ -125,6 +125,13 @@ fn a_bad_routes_file_is_one_line_exit_2_and_nothing_written() {
         ),
         (ROUTES.replacen("linear = 0.0", "speed = 0.0", 1), "speed"),
         (ROUTES.replace("[[test]]", "[[tset]]"), "tset"),
+        // More segments than a route holds, and so than the firmwares' `ROUTES` reader
+        // takes (32 a route: plant_model::MAX_SEGMENTS, MAX_ROUTES_WORDS).
+        (
+            "[[train]]\nduration_s = 0.1\nlinear = 0.8\nangular = 0.5\n".repeat(33)
+                + "[[test]]\nduration_s = 1.0\nlinear = 0.8\nangular = 0.5\n",
+            "a route needs 1 to 32 segments (it has 33)",
+        ),
     ];
     for (text, named) in cases {
         std::fs::write(d.join("bad.toml"), &text).unwrap();
