@@ -261,7 +261,11 @@ pub unsafe extern "C" fn pid_route_init_words(
         let words = unsafe { core::slice::from_raw_parts(words, count) };
         let (train, test) = plant_model::routes_from_words(words)
             .map_err(|_| PID_ERROR_OTHER | PID_FIELD_ROUTES)?;
-        let value = if which == PID_ROUTE_TRAIN { train } else { test };
+        let value = if which == PID_ROUTE_TRAIN {
+            train
+        } else {
+            test
+        };
         // SAFETY: `route` is NULL or a `PidRoute` nothing else uses (the contract).
         unsafe { storage::init(route, value) }.map_err(|r| error::refused(r, PID_FIELD_STORAGE))
     })())
@@ -290,7 +294,9 @@ pub unsafe extern "C" fn pid_route_len(route: *const PidRoute) -> u32 {
 pub unsafe extern "C" fn pid_route_at(route: *const PidRoute, k: u32) -> PidTwistF32 {
     // SAFETY: the caller's contract is `get`'s, for the duration of this call.
     match unsafe { storage::get(route) } {
-        Ok(route) => route.setpoint(usize::try_from(k).unwrap_or(usize::MAX)).into(),
+        Ok(route) => route
+            .setpoint(usize::try_from(k).unwrap_or(usize::MAX))
+            .into(),
         Err(_) => PidTwistF32::default(),
     }
 }

@@ -74,7 +74,9 @@ fn walk(c: &PidRoute) -> Vec<Twist<f32>> {
     // SAFETY: an initialised (or zeroed) `PidRoute`.
     let n = unsafe { pid_route_len(c) };
     // SAFETY: as above.
-    (0..n).map(|k| Twist::from(unsafe { pid_route_at(c, k) })).collect()
+    (0..n)
+        .map(|k| Twist::from(unsafe { pid_route_at(c, k) }))
+        .collect()
 }
 
 #[test]
@@ -114,19 +116,26 @@ fn route_words_and_selectors_that_are_not_routes_are_refused() {
     // A zeroed route is not initialised: no samples, zero setpoints.
     assert!(walk(&c).is_empty());
     // SAFETY: a zeroed `PidRoute`.
-    assert_eq!(Twist::from(unsafe { pid_route_at(&c, 0) }), Twist::new(0.0, 0.0));
+    let zero = unsafe { pid_route_at(&c, 0) };
+    assert_eq!(Twist::from(zero), Twist::new(0.0, 0.0));
     let init = |c: &mut PidRoute, which: u32, w: &[u32]| {
         // SAFETY: a local `PidRoute` and `w.len()` words.
         unsafe { pid_route_init_words(c, which, w.as_ptr(), w.len()) }
     };
-    assert_eq!(init(&mut c, 2, &words), PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE);
+    assert_eq!(
+        init(&mut c, 2, &words),
+        PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE
+    );
     // SAFETY: a local `PidRoute`.
     let status = unsafe { pid_route_init(&mut c, 7) };
     assert_eq!(status, PID_ERROR_UNKNOWN_VALUE | PID_FIELD_ROUTE);
     let mut bad = words.to_vec();
     bad[4] = 7; // a shape that is neither step nor ramp
     assert_eq!(init(&mut c, 0, &bad), PID_ERROR_OTHER | PID_FIELD_ROUTES);
-    assert_eq!(init(&mut c, 1, &words[..6]), PID_ERROR_OTHER | PID_FIELD_ROUTES);
+    assert_eq!(
+        init(&mut c, 1, &words[..6]),
+        PID_ERROR_OTHER | PID_FIELD_ROUTES
+    );
     // More words than two routes of 32 segments: a byte count passed as a word count.
     let long = vec![0u32; 258];
     assert_eq!(init(&mut c, 0, &long), PID_ERROR_OTHER | PID_FIELD_ROUTES);

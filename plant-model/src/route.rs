@@ -286,9 +286,10 @@ pub fn routes_to_words(train: &Route, test: &Route) -> RoutesWords {
 /// or a segment's bad field (see [`Segment::samples`]).
 pub fn routes_from_words(words: &[u32]) -> Result<(Route, Route), PlantError> {
     let invalid = |name, reason| PlantError::Invalid { name, reason };
-    let (&train_count, rest) = words
-        .split_first()
-        .ok_or(invalid("ROUTES", "is empty: it starts with the train route's segment count"))?;
+    let (&train_count, rest) = words.split_first().ok_or(invalid(
+        "ROUTES",
+        "is empty: it starts with the train route's segment count",
+    ))?;
     if words.len() > MAX_ROUTES_WORDS {
         return Err(invalid(
             "ROUTES",
@@ -322,7 +323,11 @@ pub fn routes_from_words(words: &[u32]) -> Result<(Route, Route), PlantError> {
             1 => Segment::ramp(f(d), f(l), f(a)),
             _ => return Err(invalid("shape", "must be 0 (step) or 1 (ramp)")),
         };
-        let route = if i < train_count { &mut train } else { &mut test };
+        let route = if i < train_count {
+            &mut train
+        } else {
+            &mut test
+        };
         route.push(segment).map_err(|_| too_many)?;
     }
     Ok((Route::new(&train)?, Route::new(&test)?))

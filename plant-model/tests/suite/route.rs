@@ -89,8 +89,8 @@ fn dynamic_routes_are_seeded_and_within_limits() {
 #[test]
 fn routes_words_round_trip_and_refuse_what_to_words_never_writes() {
     use plant_model::{routes_from_words, routes_to_words, MAX_ROUTES_WORDS};
-    let train = Route::new(&[Segment::step(2.0, 0.8, 0.5), Segment::step(1.5, -0.8, -0.5)])
-        .unwrap();
+    let train =
+        Route::new(&[Segment::step(2.0, 0.8, 0.5), Segment::step(1.5, -0.8, -0.5)]).unwrap();
     let test = Route::new(&[Segment::ramp(3.0, 1.2, 0.9), Segment::step(2.0, 1.2, 0.9)]).unwrap();
     let words = routes_to_words(&train, &test);
     assert_eq!(words.len(), 1 + 4 * 4);
@@ -106,7 +106,10 @@ fn routes_words_round_trip_and_refuse_what_to_words_never_writes() {
     let full = Route::new(&full).unwrap();
     let words_full = routes_to_words(&full, &full);
     assert_eq!(words_full.len(), MAX_ROUTES_WORDS);
-    assert_eq!(routes_from_words(&words_full).unwrap(), (full.clone(), full));
+    assert_eq!(
+        routes_from_words(&words_full).unwrap(),
+        (full.clone(), full)
+    );
 
     let name = |w: &[u32]| routes_from_words(w).unwrap_err().name();
     assert_eq!(name(&[]), "ROUTES");
