@@ -7,7 +7,7 @@
 #     (I16F16, microbit) and diffs its lines with `tuner-host evaluate` on the same file:
 #     byte for byte; and the same on a plant identified from the committed bag
 #     (a gains file with PLANT_PARAMS), and on routes of a user's own (a gains file with
-#     ROUTES, built with the panic-never handler);
+#     ROUTES, built with the panic-never handler; also on the Cortex-M0 in I16F16);
 #  4. builds both binaries for both targets with the panic-never handler (links only if
 #     no panic is reachable), after clippy;
 #  5. prints flash/RAM and the update figures (figures.sh).
@@ -107,6 +107,20 @@ evaluate "$fw/gains_q16.rs" >"$tmp/host-i16f16.txt"
 cat "$tmp/m0.txt"
 diff "$tmp/host-i16f16.txt" "$tmp/m0.txt"
 echo "= tuner-host evaluate --gains examples/firmware/gains_q16.rs, byte for byte"
+
+step "Cortex-M0 (I16F16) on routes of the user's own (ROUTES) = tuner-host evaluate"
+# The same routes file, fixed-point gains, panic-never link as above. (~15 s.)
+"$tuner" --algorithm ep-plus --budget 60 --scalar i16f16 \
+    --routes "$root/tuner-host/tests/fixtures/firmware_routes.toml" \
+    --emit "$tmp/gains_q16_routes.rs" --out "$tmp/routes-q16-run" --quiet >/dev/null
+grep -q '^pub const ROUTES: &\[u32\] = &\[$' "$tmp/gains_q16_routes.rs"
+m0_routes=(--release --locked --target thumbv6m-none-eabi --bin firmware --features panic-never)
+(cd "$fw" && GAINS_RS="$tmp/gains_q16_routes.rs" cargo build "${m0_routes[@]}")
+(cd "$fw" && GAINS_RS="$tmp/gains_q16_routes.rs" timeout 300 cargo run "${m0_routes[@]}") >"$tmp/m0-routes.txt"
+evaluate "$tmp/gains_q16_routes.rs" >"$tmp/host-q16-routes.txt"
+cat "$tmp/m0-routes.txt"
+diff "$tmp/host-q16-routes.txt" "$tmp/m0-routes.txt"
+echo "= tuner-host evaluate --gains <gains_q16.rs tuned on --routes>, byte for byte"
 
 step "rustfmt, clippy"
 (cd "$fw" && cargo fmt -- --check)
