@@ -7,7 +7,8 @@
 #     (I16F16, microbit) and diffs its lines with `tuner-host evaluate` on the same file:
 #     byte for byte; and the same on a plant identified from the committed bag
 #     (a gains file with PLANT_PARAMS), and on routes of a user's own (a gains file with
-#     ROUTES, built with the panic-never handler; also on the Cortex-M0 in I16F16);
+#     ROUTES, built with the panic-never handler; also on the Cortex-M0 in I16F16; and
+#     words that are no routes are refused, exit 1);
 #  4. builds both binaries for both targets with the panic-never handler (links only if
 #     no panic is reachable), after clippy;
 #  5. prints flash/RAM and the update figures (figures.sh).
@@ -99,6 +100,19 @@ if diff -q "$tmp/host-routes.txt" "$tmp/host-no-routes.txt" >/dev/null; then
     exit 1
 fi
 echo "= tuner-host evaluate --gains <gains.rs tuned on --routes>, byte for byte"
+# Words that are no routes (a shape of 7): exit 1, one line saying which. (~10 s.)
+sed 's|^    0x00000000, // train\[0\].shape = 0 |    0x00000007, // train[0].shape = 7 |' \
+    "$tmp/gains_routes.rs" >"$tmp/gains_bad_routes.rs"
+(cd "$fw" && GAINS_RS="$tmp/gains_bad_routes.rs" cargo build --release --locked --bin firmware --features panic-never)
+status=0
+(cd "$fw" && GAINS_RS="$tmp/gains_bad_routes.rs" timeout 300 cargo run --release --locked --bin firmware --features panic-never) \
+    >/dev/null 2>"$tmp/bad-routes.txt" || status=$?
+message=$(grep '^firmware: ' "$tmp/bad-routes.txt" || true)
+echo "exit $status: $message"
+if [ "$status" -ne 1 ] || [ "$message" != 'firmware: ROUTES: invalid parameter `shape`: must be 0 (step) or 1 (ramp)' ]; then
+    echo "firmware: bad ROUTES were not refused as expected" >&2
+    exit 1
+fi
 
 step "Cortex-M0 (I16F16) under QEMU microbit = tuner-host evaluate"
 (cd "$fw" && cargo build --release --locked --target thumbv6m-none-eabi --bin firmware)
