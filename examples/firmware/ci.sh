@@ -6,7 +6,9 @@
 #  3. runs the firmware under QEMU on the Cortex-M4F (f32, mps2-an386) and the Cortex-M0
 #     (I16F16, microbit) and diffs its lines with `tuner-host evaluate` on the same file:
 #     byte for byte; and the same on a plant identified from the committed bag
-#     (a gains file with PLANT_PARAMS);
+#     (a gains file with PLANT_PARAMS), and on routes of a user's own (a gains file with
+#     ROUTES, built with the panic-never handler; also on the Cortex-M0 in I16F16; and
+#     words that are no routes are refused, exit 1);
 #  4. builds both binaries for both targets with the panic-never handler (links only if
 #     no panic is reachable), after clippy;
 #  5. prints flash/RAM and the update figures (figures.sh).
@@ -76,6 +78,42 @@ cat "$tmp/m4-identified.txt"
 diff "$tmp/host-identified.txt" "$tmp/m4-identified.txt"
 echo "= tuner-host evaluate --gains <identified plant's gains.rs>, byte for byte"
 
+step "Cortex-M4F on routes of the user's own (ROUTES) = tuner-host evaluate"
+# Tuned on a routes file (0.8 m/s and 0.5 rad/s, a ramp: not the paper's routes), the file
+# carries them; the firmware replays them and prints what `evaluate` prints. Built with
+# the panic-never handler, so the link also proves the routes' reader panic-free, and run
+# as built. (~30 s: one firmware rebuild.)
+"$tuner" --algorithm ep-plus --budget 60 --routes "$root/tuner-host/tests/fixtures/firmware_routes.toml" \
+    --emit "$tmp/gains_routes.rs" --out "$tmp/routes-run" --quiet
+grep -q '^pub const ROUTES: &\[u32\] = &\[$' "$tmp/gains_routes.rs"
+(cd "$fw" && GAINS_RS="$tmp/gains_routes.rs" cargo build --release --locked --bin firmware --features panic-never)
+(cd "$fw" && GAINS_RS="$tmp/gains_routes.rs" timeout 300 cargo run --release --locked --bin firmware --features panic-never) >"$tmp/m4-routes.txt"
+evaluate "$tmp/gains_routes.rs" >"$tmp/host-routes.txt"
+cat "$tmp/m4-routes.txt"
+diff "$tmp/host-routes.txt" "$tmp/m4-routes.txt"
+# The same gains on the paper's routes (the file without ROUTES) score otherwise: the
+# lines above are the file's routes', not the built-in ones'.
+sed '/^\/\/\/ The routes the gains were tuned/,/^];$/d' "$tmp/gains_routes.rs" >"$tmp/gains_no_routes.rs"
+evaluate "$tmp/gains_no_routes.rs" >"$tmp/host-no-routes.txt" 2>/dev/null # its header is stale: a note
+if diff -q "$tmp/host-routes.txt" "$tmp/host-no-routes.txt" >/dev/null; then
+    echo "firmware: the same lines with and without ROUTES: the routes were not replayed" >&2
+    exit 1
+fi
+echo "= tuner-host evaluate --gains <gains.rs tuned on --routes>, byte for byte"
+# Words that are no routes (a shape of 7): exit 1, one line saying which. (~10 s.)
+sed 's|^    0x00000000, // train\[0\].shape = 0 |    0x00000007, // train[0].shape = 7 |' \
+    "$tmp/gains_routes.rs" >"$tmp/gains_bad_routes.rs"
+(cd "$fw" && GAINS_RS="$tmp/gains_bad_routes.rs" cargo build --release --locked --bin firmware --features panic-never)
+status=0
+(cd "$fw" && GAINS_RS="$tmp/gains_bad_routes.rs" timeout 300 cargo run --release --locked --bin firmware --features panic-never) \
+    >/dev/null 2>"$tmp/bad-routes.txt" || status=$?
+message=$(grep '^firmware: ' "$tmp/bad-routes.txt" || true)
+echo "exit $status: $message"
+if [ "$status" -ne 1 ] || [ "$message" != 'firmware: ROUTES: invalid parameter `shape`: must be 0 (step) or 1 (ramp)' ]; then
+    echo "firmware: bad ROUTES were not refused as expected" >&2
+    exit 1
+fi
+
 step "Cortex-M0 (I16F16) under QEMU microbit = tuner-host evaluate"
 (cd "$fw" && cargo build --release --locked --target thumbv6m-none-eabi --bin firmware)
 (cd "$fw" && timeout 300 cargo run --release --locked --target thumbv6m-none-eabi --bin firmware) >"$tmp/m0.txt"
@@ -83,6 +121,20 @@ evaluate "$fw/gains_q16.rs" >"$tmp/host-i16f16.txt"
 cat "$tmp/m0.txt"
 diff "$tmp/host-i16f16.txt" "$tmp/m0.txt"
 echo "= tuner-host evaluate --gains examples/firmware/gains_q16.rs, byte for byte"
+
+step "Cortex-M0 (I16F16) on routes of the user's own (ROUTES) = tuner-host evaluate"
+# The same routes file, fixed-point gains, panic-never link as above. (~15 s.)
+"$tuner" --algorithm ep-plus --budget 60 --scalar i16f16 \
+    --routes "$root/tuner-host/tests/fixtures/firmware_routes.toml" \
+    --emit "$tmp/gains_q16_routes.rs" --out "$tmp/routes-q16-run" --quiet >/dev/null
+grep -q '^pub const ROUTES: &\[u32\] = &\[$' "$tmp/gains_q16_routes.rs"
+m0_routes=(--release --locked --target thumbv6m-none-eabi --bin firmware --features panic-never)
+(cd "$fw" && GAINS_RS="$tmp/gains_q16_routes.rs" cargo build "${m0_routes[@]}")
+(cd "$fw" && GAINS_RS="$tmp/gains_q16_routes.rs" timeout 300 cargo run "${m0_routes[@]}") >"$tmp/m0-routes.txt"
+evaluate "$tmp/gains_q16_routes.rs" >"$tmp/host-q16-routes.txt"
+cat "$tmp/m0-routes.txt"
+diff "$tmp/host-q16-routes.txt" "$tmp/m0-routes.txt"
+echo "= tuner-host evaluate --gains <gains_q16.rs tuned on --routes>, byte for byte"
 
 step "rustfmt, clippy"
 (cd "$fw" && cargo fmt -- --check)

@@ -125,6 +125,13 @@ fn a_bad_routes_file_is_one_line_exit_2_and_nothing_written() {
         ),
         (ROUTES.replacen("linear = 0.0", "speed = 0.0", 1), "speed"),
         (ROUTES.replace("[[test]]", "[[tset]]"), "tset"),
+        // More segments than a route holds, and so than the firmwares' `ROUTES` reader
+        // takes (32 a route: plant_model::MAX_SEGMENTS, MAX_ROUTES_WORDS).
+        (
+            "[[train]]\nduration_s = 0.1\nlinear = 0.8\nangular = 0.5\n".repeat(33)
+                + "[[test]]\nduration_s = 1.0\nlinear = 0.8\nangular = 0.5\n",
+            "a route needs 1 to 32 segments (it has 33)",
+        ),
     ];
     for (text, named) in cases {
         std::fs::write(d.join("bad.toml"), &text).unwrap();
@@ -207,7 +214,13 @@ fn the_words_give_back_the_routes_and_refuse_what_to_words_never_writes() {
     assert_eq!(Routes::from_words(&words).unwrap(), routes);
     let mut bad = words.clone();
     bad[4] = 7;
-    assert!(Routes::from_words(&bad).unwrap_err().contains("shape 7"));
+    assert!(
+        Routes::from_words(&bad)
+            .unwrap_err()
+            .contains("`shape`: must be 0 (step) or 1 (ramp)"),
+        "{:?}",
+        Routes::from_words(&bad)
+    );
     assert!(Routes::from_words(&words[..6]).is_err());
     assert!(Routes::from_words(&[]).is_err());
     // A train count beyond the segments.
