@@ -36,8 +36,9 @@ use plant_model::{AnyPlant, SAMPLE_TIME_S};
 use std::fmt::Write as _;
 
 /// One channel's margins, in the units of the `margins` line; `inf` where a margin does
-/// not exist. An unstable closed loop has `stable == false`, `ms = mt = inf` and a delay
-/// margin of 0 (its gain and phase margins, then at most 0 dB and 0°, say how far off).
+/// not exist. An unstable closed loop has `stable == false`, `ms = mt = inf`, a delay
+/// margin of 0, and gain and phase margins of at most 0 dB and 0° that say how far past
+/// instability it is (`−inf` where there is no crossing to measure one at).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChannelMargins {
     /// Whether the closed loop is stable.
@@ -208,6 +209,84 @@ impl PlantResponse {
                 _ => Some(m),
             })
             .unwrap_or(ChannelMargins::OPEN)
+    }
+
+    /// Ms alone of `channel` under `config` in `form`, as the `--max-ms` bound `max_ms`
+    /// needs it: [`analysis::quick_ms`] of the worst operating point, or `inf` if the
+    /// loop is unstable. Once one operating point's Ms exceeds `max_ms`, that is returned
+    /// without the rest or the stability test (the candidate is infeasible either way).
+    /// Several times cheaper than [`PlantResponse::channel_margins`].
+    pub fn channel_ms(
+        &self,
+        channel: Channel,
+        config: &PidConfig<f32>,
+        form: LoopForm,
+        max_ms: f32,
+    ) -> f32 {
+        let c = ControllerPolynomials::new(config, form);
+        if c.is_zero() {
+            return ChannelMargins::OPEN.ms;
+        }
+        let models = match channel {
+            Channel::Linear => &self.linear,
+            Channel::Angular => &self.angular,
+        };
+        let mut worst = f64::from(ChannelMargins::OPEN.ms);
+        for m in models {
+            let ms = analysis::quick_ms(&self.grid, m, &c, f64::from(max_ms));
+            if ms > f64::from(max_ms) {
+                return ms as f32;
+            }
+            worst = worst.max(ms);
+        }
+        if models
+            .iter()
+            .all(|m| analysis::quick_stable(&self.grid, m, &c))
+        {
+            worst as f32
+        } else {
+            f32::INFINITY
+        }
+    }
+
+    /// `L(e^{jωT})` of `channel` under `config` in `form` on the grid (ω in rad/s, from the
+    /// first point above 0 Hz), for its worst operating point (the one
+    /// [`PlantResponse::channel_margins`] reports): what `margins.svg` draws.
+    pub fn loop_response(
+        &self,
+        channel: Channel,
+        config: &PidConfig<f32>,
+        form: LoopForm,
+    ) -> Vec<(f64, complex::Complex)> {
+        let c = ControllerPolynomials::new(config, form);
+        let models = match channel {
+            Channel::Linear => &self.linear,
+            Channel::Angular => &self.angular,
+        };
+        let worst = models
+            .iter()
+            .map(|m| (analysis::analyse(&self.grid, m, &c).ms, m))
+            .fold(
+                None,
+                |w: Option<(f64, &ChannelResponse)>, (ms, m)| match w {
+                    Some(w) if w.0 >= ms => Some(w),
+                    _ => Some((ms, m)),
+                },
+            );
+        let Some((_, model)) = worst else {
+            return Vec::new();
+        };
+        let per_s = 1.0 / f64::from(SAMPLE_TIME_S);
+        self.grid
+            .iter()
+            .zip(&model.on_grid)
+            .skip(1)
+            .map(|(g, &(np, dp))| {
+                let (nc, dc) = c.at(g.w);
+                let (n, d) = (nc * np, dc * dp);
+                (g.theta * per_s, n / d)
+            })
+            .collect()
     }
 
     /// Both channels' margins under `config`.

@@ -12,13 +12,16 @@
 //!
 //! - the margins of the linear loop ([`margins`]): Ms over its bound (`--max-ms`, default
 //!   2), a gain margin under 6 dB or a phase margin under 30°; an unstable linear loop is
-//!   also a reason not to flash the gains at all ([`Verdict::line`]).
+//!   also a reason not to flash the gains at all ([`Verdict::line`]);
+//! - a command at its limit on more than a quarter of a route's samples
+//!   ([`saturation`]): the linear margins do not describe that loop.
 //!
 //! A setpoint the plant cannot reach with the command held at its limit (the Husky's test
 //! route asks for 0.7 m/s with 0.7 rad/s) is a fact about the route, not the gains: a
 //! `note: ` line instead.
 
 pub mod margins;
+pub mod saturation;
 pub mod signal;
 
 use crate::evaluation::fitness::fitness_of;
@@ -28,6 +31,7 @@ use crate::search::classical::{Classical, ExperimentSettings, Rule};
 use crate::search::optimizer::Optimizer;
 use pid_nostd::{DualPidConfig, Twist};
 use plant_model::{AnyPlant, Husky, Sample};
+use saturation::Saturation;
 
 /// Samples the steady-state error averages over (0.5 s, as `StepMetrics` does).
 const STEADY_STATE_SAMPLES: usize = 25;
@@ -46,9 +50,10 @@ pub struct Verdict {
     pub baseline: Option<(Fitness, Fitness)>,
     /// The command that runs the SIMC rule on the same plant.
     pub baseline_command: String,
-    /// The `margins channel=...` lines of the result, linear first, then the `verdict: `
-    /// line once the command is known ([`Verdict::conclude`]): stdout, the gains file's
-    /// header and `report.md` carry them.
+    /// The `margins channel=...` lines of the result, linear first, the `saturation
+    /// channel=... route=...` lines (train, then test), then the `verdict: ` line once the
+    /// command is known ([`Verdict::conclude`]): stdout, the gains file's header and
+    /// `report.md` carry them.
     pub robustness: Vec<String>,
     /// Why the gains must not be flashed (an unstable linear loop), each also a warning.
     pub do_not_flash: Vec<String>,
@@ -121,7 +126,9 @@ pub fn judge(
     )
 }
 
-/// [`judge`] with the Ms bound `max_ms` (`--max-ms`).
+/// [`judge`] with the Ms bound `max_ms` (`--max-ms`): the winner's episodes on the train
+/// and test routes, checked step by step ([`StepChecks`]), against the SIMC baseline, then
+/// its margins ([`margins::judge`]) and its commands at their limits ([`saturation`]).
 pub fn judge_with(
     closed_loop: &ClosedLoop,
     config: &DualPidConfig<f32>,
@@ -132,10 +139,9 @@ pub fn judge_with(
         baseline_command: baseline_command.to_string(),
         ..Verdict::default()
     };
-    let mut oscillations: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
-    let mut misses: [Vec<Finding>; 2] = [Vec::new(), Vec::new()];
-    let mut steps = [0_usize; 2];
+    let mut checks = StepChecks::default();
     let mut ours = Vec::new();
+    let mut commands = Vec::new();
     for (name, route) in [
         ("train", crate::routes::train()),
         ("test", crate::routes::test()),
@@ -147,9 +153,74 @@ pub fn judge_with(
             return verdict;
         };
         ours.push(fitness_of(&report));
+        let episode = Episode {
+            name,
+            route: &route,
+            report: &report,
+            samples: &samples,
+        };
+        commands.extend(Saturation::of_episode(
+            closed_loop.plant(),
+            config,
+            name,
+            &samples,
+        ));
+        checks.route(&mut verdict, closed_loop, config, &episode);
+    }
+    checks.warn(&mut verdict);
+    baseline(&mut verdict, closed_loop, &ours, baseline_command);
+    margins::judge(&mut verdict, closed_loop.plant(), config, max_ms);
+    // Beside the margins, whether they apply: the commands' peaks and time at a limit.
+    for c in &commands {
+        verdict.robustness.push(c.line());
+    }
+    // On a route with a setpoint the plant cannot reach (a note already), time at the
+    // limit is the route's doing: a note, not a warning on the gains.
+    for c in &commands {
+        let Some(text) = c.warning() else { continue };
+        let unreachable = format!("the {} route's step", c.route);
+        if verdict.notes.iter().any(|n| n.starts_with(&unreachable)) {
+            verdict.notes.push(format!(
+                "{text}; the route asks for a setpoint the plant cannot reach"
+            ));
+        } else {
+            verdict.warnings.push(text);
+        }
+    }
+    verdict
+}
+
+/// One route's episode of the winner.
+struct Episode<'a> {
+    name: &'static str,
+    route: &'a plant_model::Route,
+    report: &'a plant_model::EpisodeReport,
+    samples: &'a [Sample],
+}
+
+/// The step-by-step checks over the routes: per channel, the steps that oscillate in
+/// their last second and those that miss their setpoint.
+#[derive(Default)]
+struct StepChecks {
+    oscillations: [Vec<Finding>; 2],
+    misses: [Vec<Finding>; 2],
+    steps: [usize; 2],
+}
+
+impl StepChecks {
+    /// Checks each step of `episode`; a setpoint the plant cannot reach with the command
+    /// held at its limit becomes a note on `verdict` (a fact about the route).
+    fn route(
+        &mut self,
+        verdict: &mut Verdict,
+        closed_loop: &ClosedLoop,
+        config: &DualPidConfig<f32>,
+        episode: &Episode<'_>,
+    ) {
+        let (route, samples) = (episode.route, episode.samples);
         // What the plant received: in velocity form the shaped running command, not the
         // PID's increment the samples hold.
-        let received = received_commands(closed_loop.plant(), &samples);
+        let received = saturation::received_commands(closed_loop.plant(), samples);
         let mut starts = vec![0_usize];
         for s in 0..route.segments().len() {
             let last = starts.last().copied().unwrap_or(0);
@@ -157,8 +228,8 @@ pub fn judge_with(
         }
         for (ci, channel) in Channel::BOTH.into_iter().enumerate() {
             let (metrics, pid) = match channel {
-                Channel::Linear => (&report.linear, &config.linear),
-                Channel::Angular => (&report.angular, &config.angular),
+                Channel::Linear => (&episode.report.linear, &config.linear),
+                Channel::Angular => (&episode.report.angular, &config.angular),
             };
             for (i, step) in metrics.steps.iter().enumerate() {
                 let segment = step.segment;
@@ -177,17 +248,16 @@ pub fn judge_with(
                 };
                 let before = segment.checked_sub(1).map_or(0.0, setpoint);
                 let band = tolerance(setpoint(segment) - before);
-                let tail = |n: usize| window.get(window.len().saturating_sub(n)..).unwrap_or(&[]);
-                if let Some(index) = steps.get_mut(ci) {
+                if let Some(index) = self.steps.get_mut(ci) {
                     *index += 1;
                 }
                 // The same window and test as the live abort's (`ros2::abort`).
                 let last_second =
                     signal::LastSecond::of(window.iter().map(|s| of(s.measurement, channel)));
                 if let Some(o) = last_second.oscillation(band) {
-                    if let Some(list) = oscillations.get_mut(ci) {
+                    if let Some(list) = self.oscillations.get_mut(ci) {
                         list.push(Finding {
-                            route: name,
+                            route: episode.name,
                             step: i + 1,
                             value: o.amplitude,
                             swings: o.swings,
@@ -195,7 +265,9 @@ pub fn judge_with(
                     }
                 }
                 if step.steady_state_error > band {
-                    let last = tail(STEADY_STATE_SAMPLES);
+                    let last = window
+                        .get(window.len().saturating_sub(STEADY_STATE_SAMPLES)..)
+                        .unwrap_or(&[]);
                     let from = (start + window.len()).saturating_sub(last.len());
                     let commands: Vec<f32> = received
                         .get(from..start + window.len())
@@ -203,7 +275,7 @@ pub fn judge_with(
                         .iter()
                         .map(|c| of(*c, channel))
                         .collect();
-                    let (low, high) = command_range(closed_loop.plant(), pid, channel);
+                    let (low, high) = saturation::command_range(closed_loop.plant(), pid, channel);
                     let held = signal::held_at_limit(&commands, low, high)
                         || actuator_saturated(closed_loop.plant(), last);
                     if held {
@@ -212,16 +284,17 @@ pub fn judge_with(
                             format!(" asks for {} m/s with {} rad/s", t.linear, t.angular)
                         });
                         verdict.notes.push(format!(
-                            "the {name} route's step {}{asks}: the {} plant cannot reach it with the command held at its limit ({} error stays {:.3} {}); a fact about the route, not the gains",
+                            "the {} route's step {}{asks}: the {} plant cannot reach it with the command held at its limit ({} error stays {:.3} {}); a fact about the route, not the gains",
+                            episode.name,
                             i + 1,
                             closed_loop.plant().name(),
                             channel.name(),
                             step.steady_state_error,
                             unit(channel)
                         ));
-                    } else if let Some(list) = misses.get_mut(ci) {
+                    } else if let Some(list) = self.misses.get_mut(ci) {
                         list.push(Finding {
-                            route: name,
+                            route: episode.name,
                             step: i + 1,
                             value: step.steady_state_error,
                             swings: 0,
@@ -231,33 +304,35 @@ pub fn judge_with(
             }
         }
     }
-    for (ci, channel) in Channel::BOTH.into_iter().enumerate() {
-        let total = steps.get(ci).copied().unwrap_or(0);
-        let worst = |list: &[Finding]| {
-            list.iter()
-                .max_by(|a, b| a.value.total_cmp(&b.value))
-                .map(|w| (list.len(), w.route, w.step, w.value, w.swings))
-        };
-        if let Some((n, route, step, amplitude, swings)) =
-            oscillations.get(ci).and_then(|l| worst(l))
-        {
-            verdict.warnings.push(format!(
-                "{} velocity oscillates: a sustained oscillation (limit cycle) in the last second of {n} of {total} steps, up to ±{amplitude:.3} {} ({route} route, step {step}: {swings} swings through its mean in 1 s)",
-                channel.name(),
-                unit(channel)
-            ));
-        }
-        if let Some((n, route, step, error, _)) = misses.get(ci).and_then(|l| worst(l)) {
-            verdict.warnings.push(format!(
-                "{} velocity misses its setpoint: steady-state error up to {error:.3} {} (over 2 % of the step, at least 0.01) in {n} of {total} steps with the command not held at its limit ({route} route, step {step})",
-                channel.name(),
-                unit(channel)
-            ));
+
+    /// One warning per channel for its oscillating steps and one for its missed
+    /// setpoints, naming the worst.
+    fn warn(&self, verdict: &mut Verdict) {
+        for (ci, channel) in Channel::BOTH.into_iter().enumerate() {
+            let total = self.steps.get(ci).copied().unwrap_or(0);
+            let worst = |list: &[Finding]| {
+                list.iter()
+                    .max_by(|a, b| a.value.total_cmp(&b.value))
+                    .map(|w| (list.len(), w.route, w.step, w.value, w.swings))
+            };
+            if let Some((n, route, step, amplitude, swings)) =
+                self.oscillations.get(ci).and_then(|l| worst(l))
+            {
+                verdict.warnings.push(format!(
+                    "{} velocity oscillates: a sustained oscillation (limit cycle) in the last second of {n} of {total} steps, up to ±{amplitude:.3} {} ({route} route, step {step}: {swings} swings through its mean in 1 s)",
+                    channel.name(),
+                    unit(channel)
+                ));
+            }
+            if let Some((n, route, step, error, _)) = self.misses.get(ci).and_then(|l| worst(l)) {
+                verdict.warnings.push(format!(
+                    "{} velocity misses its setpoint: steady-state error up to {error:.3} {} (over 2 % of the step, at least 0.01) in {n} of {total} steps with the command not held at its limit ({route} route, step {step})",
+                    channel.name(),
+                    unit(channel)
+                ));
+            }
         }
     }
-    baseline(&mut verdict, closed_loop, &ours, baseline_command);
-    margins::judge(&mut verdict, closed_loop.plant(), config, max_ms);
-    verdict
 }
 
 /// The SIMC comparison: the rule's gains from its step test, scored like the winner.
@@ -298,40 +373,4 @@ fn baseline(verdict: &mut Verdict, closed_loop: &ClosedLoop, ours: &[Fitness], c
         train.total(),
         test.total()
     ));
-}
-
-/// The plant's input at each sample: the controller's output in effort form, the running
-/// command `plant_model::CommandShaper` makes of it in velocity form (as the plant does).
-fn received_commands(
-    plant: &plant_model::AnyPlant,
-    samples: &[plant_model::Sample],
-) -> Vec<pid_nostd::Twist<f32>> {
-    let setup = plant.controller_setup();
-    match setup.command {
-        plant_model::CommandForm::Effort => samples.iter().map(|s| s.command).collect(),
-        plant_model::CommandForm::Velocity => {
-            let mut shaper = plant_model::CommandShaper::new(setup.command_limits());
-            samples.iter().map(|s| shaper.next(s.command)).collect()
-        }
-    }
-}
-
-/// The range of the plant's input on `channel`: the PID's output limits in effort form,
-/// the `[controller]` range in velocity form.
-fn command_range(
-    plant: &plant_model::AnyPlant,
-    pid: &pid_nostd::PidConfig<f32>,
-    channel: Channel,
-) -> (f32, f32) {
-    let setup = plant.controller_setup();
-    match setup.command {
-        plant_model::CommandForm::Effort => (pid.output_min, pid.output_max),
-        plant_model::CommandForm::Velocity => {
-            let c = match channel {
-                Channel::Linear => setup.linear,
-                Channel::Angular => setup.angular,
-            };
-            (c.output_min, c.output_max)
-        }
-    }
 }

@@ -1,5 +1,6 @@
 //! `tuner-host evaluate`: read an emitted gains file back, run it on a route from rest and
-//! print its AE (first line, the format of the file's header) and step metrics.
+//! print its AE (first line, the format of the file's header), its margins and its
+//! commands' saturation per channel, and its step metrics.
 
 use crate::evaluation::fitness::fitness_of;
 use crate::evaluation::plants::{self, PlantName};
@@ -8,6 +9,7 @@ use crate::failure::{print_stdout, Failure};
 use crate::genome::Channel;
 use crate::outputs::atomic as output;
 use crate::outputs::{emit, run_files};
+use crate::verdict::saturation::Saturation;
 use clap::Args;
 use plant_model::Route;
 use std::fmt::Write as _;
@@ -114,27 +116,23 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
                 args.gains.display()
             ))
         })?;
-    let text = with_margins(&report_text(args.route, &report), &margins);
-    // On the file's own plant and number type its header's AE line for this route is what
-    // these gains score; a difference means values edited by hand (the reader takes
-    // any value in the emitted form) or another tuner version: say so, the header is stale.
+    // Beside the margins, whether they apply: the commands' peaks and time at a limit.
+    let saturation = Saturation::of_episode(
+        closed_loop.plant(),
+        &file.config,
+        args.route.name(),
+        &samples,
+    )
+    .map(|s| format!("{}\n", s.line()))
+    .concat();
+    let text = with_margins(
+        &report_text(args.route, &report),
+        &format!("{margins}{saturation}"),
+    );
     let own =
         args.plant_config.is_none() && plant_name.name() == file.plant && scalar == file.scalar;
-    let (said, header) = match args.route {
-        RouteName::Train => (file.ae_train, "AE train"),
-        RouteName::Test => (file.ae_test, "AE test"),
-    };
-    let got = fitness_of(&report);
-    if own
-        && (got.linear.to_bits() != said.linear.to_bits()
-            || got.angular.to_bits() != said.angular.to_bits())
-    {
-        eprintln!(
-            "note: --gains {}: its `// {header}:` line says linear={:?} angular={:?}, these gains score the line below here (values edited by hand, or another tuner version): the header is stale",
-            args.gains.display(),
-            said.linear,
-            said.angular
-        );
+    if own {
+        note_stale_header(args, &file, &report);
     }
     if let Some(path) = &args.csv {
         run_files::write_step_csv(path, output::Durability::Synced, &samples)
@@ -144,7 +142,32 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     Ok(0)
 }
 
-/// `text` with the `margins` lines after its first line (the AE line stays first).
+/// On the file's own plant and number type its header's AE line for this route is what
+/// these gains score; a difference means values edited by hand (the reader takes any
+/// value in the emitted form) or another tuner version: a note says the header is stale.
+fn note_stale_header(
+    args: &EvaluateArgs,
+    file: &emit::GainsFile,
+    report: &plant_model::EpisodeReport,
+) {
+    let (said, header) = match args.route {
+        RouteName::Train => (file.ae_train, "AE train"),
+        RouteName::Test => (file.ae_test, "AE test"),
+    };
+    let got = fitness_of(report);
+    if got.linear.to_bits() != said.linear.to_bits()
+        || got.angular.to_bits() != said.angular.to_bits()
+    {
+        eprintln!(
+            "note: --gains {}: its `// {header}:` line says linear={:?} angular={:?}, these gains score the line below here (values edited by hand, or another tuner version): the header is stale",
+            args.gains.display(),
+            said.linear,
+            said.angular
+        );
+    }
+}
+
+/// `text` with the `margins` and `saturation` lines after its first line (the AE line stays first).
 fn with_margins(text: &str, margins: &str) -> String {
     let split = text.find('\n').map_or(text.len(), |i| i + 1);
     let (first, rest) = text.split_at(split);

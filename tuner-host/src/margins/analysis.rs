@@ -41,9 +41,11 @@ pub fn grid(n: usize) -> Vec<GridPoint> {
 pub struct LoopFigures {
     /// Whether the closed loop is stable.
     pub stable: bool,
-    /// The gain margin (a factor) and its `θ`; `inf` if the phase never crosses −180°.
+    /// The gain margin (a factor) and its `θ`; `inf` if the phase never crosses −180°
+    /// (0 for an unstable loop).
     pub gain_margin: (f64, f64),
-    /// The phase margin (rad) and the crossover `θ`; `inf` if `|L|` never crosses 1.
+    /// The phase margin (rad, the phase followed from 0 Hz) and the crossover `θ`; `inf`
+    /// if `|L|` never crosses 1 (`−inf` for an unstable loop).
     pub phase_margin: (f64, f64),
     /// The delay margin in samples (`PM/θ_c`, the smallest over crossovers).
     pub delay_margin: f64,
@@ -171,6 +173,14 @@ fn peak(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
     f1.max(f2).max(f(a)).max(f(b))
 }
 
+/// A gain crossover as the sweep found it: the grid index after it, and the loop's phase
+/// at the grid point before it, followed continuously from 0 Hz and as `arg` gives it.
+#[derive(Clone, Copy, Debug)]
+struct GainCrossing {
+    index: usize,
+    before: Option<(f64, f64)>,
+}
+
 /// What one pass over the grid finds: the extremes and where the crossings lie.
 #[derive(Default)]
 struct Sweep {
@@ -178,10 +188,54 @@ struct Sweep {
     resolved: bool,
     ms: (f64, usize),
     mt: (f64, usize),
-    gain_crossings: Vec<usize>,
+    gain_crossings: Vec<GainCrossing>,
     phase_crossings: Vec<usize>,
     bandwidth: Option<usize>,
     t0: f64,
+    integrators: usize,
+}
+
+/// `x` folded into `(−π, π]`.
+fn wrap(x: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let y = x.rem_euclid(TAU);
+    if y > PI {
+        y - TAU
+    } else {
+        y
+    }
+}
+
+/// How many times `(1 − w)` divides the polynomial `p` (ascending powers of `w`): its
+/// integrators, each a pole at `z = 1`.
+fn integrators(p: &[f64]) -> usize {
+    let mut q = p.to_vec();
+    let mut count = 0;
+    loop {
+        let scale = q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let sum: f64 = q.iter().sum();
+        if q.len() < 2 || scale == 0.0 || sum.abs() > 1e-9 * scale {
+            return count;
+        }
+        // q = (1 − w)·r: r's coefficients are q's running sums.
+        let mut acc = 0.0;
+        q = q
+            .iter()
+            .take(q.len() - 1)
+            .map(|c| {
+                acc += c;
+                acc
+            })
+            .collect();
+        count += 1;
+    }
+}
+
+/// The phase of `L` on its continuous branch at the lowest frequency: the one nearest
+/// `−m·90°` for a loop with `m` integrators (`L ≈ K/(jθ)^m` there).
+fn low_frequency_branch(arg: f64, integrators: usize) -> f64 {
+    let target = -(integrators as f64) * std::f64::consts::FRAC_PI_2;
+    arg + std::f64::consts::TAU * ((target - arg) / std::f64::consts::TAU).round()
 }
 
 fn sweep(grid: &[GridPoint], plant: &ChannelResponse, c: &ControllerPolynomials) -> Sweep {
@@ -189,6 +243,11 @@ fn sweep(grid: &[GridPoint], plant: &ChannelResponse, c: &ControllerPolynomials)
         resolved: true,
         ..Sweep::default()
     };
+    let (_, dc) = c.coefficients();
+    let m = integrators(dc) + integrators(&plant.model.denominator);
+    // The unwrapped and the wrapped phase of L at the previous point (none while L is 0
+    // or infinite: θ = 0 under integral action).
+    let mut phase: Option<(f64, f64)> = None;
     let mut previous: Option<(f64, i32, f64, Complex)> = None;
     for (i, (g, &(np, dp))) in grid.iter().zip(&plant.on_grid).enumerate() {
         let (nc, dc) = c.at(g.w);
@@ -211,13 +270,21 @@ fn sweep(grid: &[GridPoint], plant: &ChannelResponse, c: &ControllerPolynomials)
         if s.bandwidth.is_none() && i > 0 && t2 < 0.5 * s.t0 {
             s.bandwidth = Some(i);
         }
+        let before = phase;
+        if norm2(l) > 0.0 {
+            let arg = l.arg();
+            phase = Some(match phase {
+                Some((unwrapped, wrapped)) => (unwrapped + wrap(arg - wrapped), arg),
+                None => (low_frequency_branch(arg, m), arg),
+            });
+        }
         if let Some((theta, q_prev, m_prev, l_prev)) = previous {
             match quarters(&plant.model, c, (theta, q_prev), (g.theta, qd), 16) {
                 Some(turns) => s.quarter_turns += turns,
                 None => s.resolved = false,
             }
             if (m_prev < 0.0) != (magnitude < 0.0) {
-                s.gain_crossings.push(i);
+                s.gain_crossings.push(GainCrossing { index: i, before });
             }
             let negative = l.re < 0.0 || l_prev.re < 0.0;
             if i > 1 && negative && (l_prev.im < 0.0) != (l.im < 0.0) {
@@ -226,104 +293,169 @@ fn sweep(grid: &[GridPoint], plant: &ChannelResponse, c: &ControllerPolynomials)
         }
         previous = Some((g.theta, qd, magnitude, l));
     }
+    s.integrators = m;
     s
 }
 
-/// The figures of the loop `C·P` for the plant channel `plant`.
+/// One loop `C·P` off the grid: the refinements between grid points.
+struct Loop<'a> {
+    grid: &'a [GridPoint],
+    model: &'a ChannelModel,
+    c: &'a ControllerPolynomials,
+}
+
+impl Loop<'_> {
+    fn at(&self, theta: f64) -> (Complex, Complex) {
+        loop_at(self.model, self.c, theta)
+    }
+
+    /// The grid step that ends at point `i`.
+    fn span(&self, i: usize) -> (f64, f64) {
+        let a = self.grid.get(i.saturating_sub(1)).map_or(0.0, |g| g.theta);
+        let b = self.grid.get(i).map_or(a, |g| g.theta);
+        (a, b)
+    }
+
+    /// The two grid steps either side of point `i`.
+    fn around(&self, i: usize) -> (f64, f64) {
+        let a = self.grid.get(i.saturating_sub(1)).map_or(0.0, |g| g.theta);
+        let b = self
+            .grid
+            .get(i + 1)
+            .or(self.grid.last())
+            .map_or(a, |g| g.theta);
+        (a, b)
+    }
+
+    fn s_at(&self, t: f64) -> f64 {
+        let (n, d) = self.at(t);
+        (norm2(d) / norm2(n + d)).sqrt()
+    }
+
+    fn t_at(&self, t: f64) -> f64 {
+        let (n, d) = self.at(t);
+        (norm2(n) / norm2(n + d)).sqrt()
+    }
+
+    /// The gain margin (a factor) and its `θ`. Stable: the gain increase that reaches
+    /// instability first (crossings at which |L| > 1 are lower margins, of a loop stable
+    /// only above some gain). Unstable: the smallest factor, under 1, the gain must shrink
+    /// by.
+    fn gain_margin(&self, phase_crossings: &[usize], stable: bool) -> (f64, f64) {
+        let mut best = (f64::INFINITY, f64::INFINITY);
+        let mut consider = |l: Complex, gm: f64, theta: f64| {
+            if l.re < 0.0 && (gm > 1.0 || !stable) && gm < best.0 {
+                best = (gm, theta);
+            }
+        };
+        for &i in phase_crossings {
+            let (a, b) = self.span(i);
+            let theta = root(a, b, |t| {
+                let (n, d) = self.at(t);
+                cross(n, d).im
+            });
+            let (n, d) = self.at(theta);
+            consider(cross(n, d), (norm2(d) / norm2(n)).sqrt(), theta);
+        }
+        // At the Nyquist frequency L is real: a loop whose phase reaches −180° only there
+        // (no whole dead time) crosses at θ = π, where rounding leaves Im L without the
+        // sign change the sweep looks for.
+        let (n, d) = self.at(std::f64::consts::PI);
+        consider(
+            cross(n, d),
+            (norm2(d) / norm2(n)).sqrt(),
+            std::f64::consts::PI,
+        );
+        best
+    }
+
+    /// The phase margin (rad) and its crossover `θ`, the smallest over crossovers, and
+    /// the delay margin (samples). The phase is followed continuously from 0 Hz, not
+    /// folded into ±180°: a loop whose phase has turned past −180° at crossover (an
+    /// unstable one) has a negative phase margin however far past it is.
+    fn phase_margin(&self, crossings: &[GainCrossing], integrators: usize) -> ((f64, f64), f64) {
+        let mut best = (f64::INFINITY, f64::INFINITY);
+        let mut delay_margin = f64::INFINITY;
+        for crossing in crossings {
+            let (a, b) = self.span(crossing.index);
+            let theta = root(a, b, |t| {
+                let (n, d) = self.at(t);
+                norm2(n) - norm2(d)
+            });
+            let (n, d) = self.at(theta);
+            let arg = cross(n, d).arg();
+            let phase = match crossing.before {
+                Some((unwrapped, wrapped)) => unwrapped + wrap(arg - wrapped),
+                None => low_frequency_branch(arg, integrators),
+            };
+            let pm = std::f64::consts::PI + phase;
+            if pm < best.0 {
+                best = (pm, theta);
+            }
+            delay_margin = delay_margin.min((pm / theta).max(0.0));
+        }
+        (best, delay_margin)
+    }
+
+    /// `max |S|` and `max |T|`, refined about their grid maxima.
+    fn peaks(&self, s: &Sweep) -> (f64, f64) {
+        let (a, b) = self.around(s.ms.1);
+        let (c0, c1) = self.around(s.mt.1);
+        (
+            peak(a, b, |t| self.s_at(t)).max(s.ms.0.sqrt()),
+            peak(c0, c1, |t| self.t_at(t)).max(s.mt.0.sqrt()),
+        )
+    }
+
+    /// The first `θ` at which `|T|` falls 3 dB under `|T(1)|`.
+    fn bandwidth(&self, s: &Sweep) -> f64 {
+        let t0 = s.t0.sqrt();
+        s.bandwidth.map_or(f64::INFINITY, |i| {
+            let (a, b) = self.span(i);
+            root(a, b, |t| self.t_at(t) - t0 / std::f64::consts::SQRT_2)
+        })
+    }
+}
+
+/// The figures of the loop `C·P` for the plant channel `plant`: one sweep of the grid,
+/// then stability, the margins at the crossings, the peaks and the bandwidth, each
+/// refined off the grid.
 pub fn analyse(
     grid: &[GridPoint],
     plant: &ChannelResponse,
     c: &ControllerPolynomials,
 ) -> LoopFigures {
     let s = sweep(grid, plant, c);
-    let model = &plant.model;
-    let at = |theta: f64| loop_at(model, c, theta);
-    let span = |i: usize| {
-        let a = grid.get(i.saturating_sub(1)).map_or(0.0, |g| g.theta);
-        let b = grid.get(i).map_or(a, |g| g.theta);
-        (a, b)
-    };
-    let around = |i: usize| {
-        let a = grid.get(i.saturating_sub(1)).map_or(0.0, |g| g.theta);
-        let b = grid.get(i + 1).or(grid.last()).map_or(a, |g| g.theta);
-        (a, b)
+    let lp = Loop {
+        grid,
+        model: &plant.model,
+        c,
     };
     // The winding of the whole circle is twice that of the half: quarter turns / 2. The
     // Schur–Cohn test on the characteristic polynomial decides where it applies: the
     // sweep misreads a closed-loop pole a hair from the circle (a slow integral).
     let winding = s.resolved && s.quarter_turns == 0;
-    let stable = schur_stable(model, c).unwrap_or(winding);
-    let mut gain_margin = (f64::INFINITY, f64::INFINITY);
-    for &i in &s.phase_crossings {
-        let (a, b) = span(i);
-        let theta = root(a, b, |t| {
-            let (n, d) = at(t);
-            cross(n, d).im
-        });
-        let (n, d) = at(theta);
-        let l = cross(n, d);
-        let gm = (norm2(d) / norm2(n)).sqrt();
-        // Stable: the gain increase that reaches instability first (crossings at which
-        // |L| > 1 are lower margins, of a loop stable only above some gain).
-        if l.re < 0.0 && (gm > 1.0 || !stable) && gm < gain_margin.0 {
-            gain_margin = (gm, theta);
-        }
-    }
-    // At the Nyquist frequency L is real: a loop whose phase reaches −180° only there
-    // (no whole dead time) crosses at θ = π, where rounding leaves Im L without the sign
-    // change the sweep looks for.
-    let (n, d) = at(std::f64::consts::PI);
-    let l = cross(n, d);
-    if l.re < 0.0 {
-        let gm = (norm2(d) / norm2(n)).sqrt();
-        if (gm > 1.0 || !stable) && gm < gain_margin.0 {
-            gain_margin = (gm, std::f64::consts::PI);
-        }
-    }
-    let mut phase_margin = (f64::INFINITY, f64::INFINITY);
-    let mut delay_margin = f64::INFINITY;
-    for &i in &s.gain_crossings {
-        let (a, b) = span(i);
-        let theta = root(a, b, |t| {
-            let (n, d) = at(t);
-            norm2(n) - norm2(d)
-        });
-        let (n, d) = at(theta);
-        let pm = std::f64::consts::PI + cross(n, d).arg();
-        let pm = if pm > std::f64::consts::PI {
-            pm - 2.0 * std::f64::consts::PI
-        } else {
-            pm
-        };
-        if pm < phase_margin.0 {
-            phase_margin = (pm, theta);
-        }
-        delay_margin = delay_margin.min((pm / theta).max(0.0));
-    }
-    let s_at = |t: f64| {
-        let (n, d) = at(t);
-        (norm2(d) / norm2(n + d)).sqrt()
-    };
-    let t_at = |t: f64| {
-        let (n, d) = at(t);
-        (norm2(n) / norm2(n + d)).sqrt()
-    };
-    let (ms, mt) = if stable {
-        let (a, b) = around(s.ms.1);
-        let (c0, c1) = around(s.mt.1);
-        (
-            peak(a, b, s_at).max(s.ms.0.sqrt()),
-            peak(c0, c1, t_at).max(s.mt.0.sqrt()),
-        )
+    let stable = schur_stable(&plant.model, c).unwrap_or(winding);
+    let gain_margin = lp.gain_margin(&s.phase_crossings, stable);
+    let (phase_margin, delay_margin) = lp.phase_margin(&s.gain_crossings, s.integrators);
+    // An unstable loop has no margins: no peaks, no delay margin, and gain and phase
+    // margins that say how far past instability it is. A crossing at which it would look
+    // stable (a well-damped crossover while the loop fails at high frequency, where the
+    // gain margin shows it) is not a margin of this loop: 0 dB / 0°; none at all, −inf
+    // (a gain factor of 0). So no figure of an unstable loop reads as a stable one's.
+    let ((ms, mt), delay_margin, gain_margin, phase_margin) = if stable {
+        (lp.peaks(&s), delay_margin, gain_margin, phase_margin)
     } else {
-        delay_margin = 0.0;
-        (f64::INFINITY, f64::INFINITY)
+        let past = |(m, theta): (f64, f64), zero: f64, none: f64| {
+            (if m.is_finite() { m.min(zero) } else { none }, theta)
+        };
+        (
+            (f64::INFINITY, f64::INFINITY),
+            0.0,
+            past(gain_margin, 1.0, 0.0),
+            past(phase_margin, 0.0, f64::NEG_INFINITY),
+        )
     };
-    let t0 = s.t0.sqrt();
-    let bandwidth = s.bandwidth.map_or(f64::INFINITY, |i| {
-        let (a, b) = span(i);
-        root(a, b, |t| t_at(t) - t0 / std::f64::consts::SQRT_2)
-    });
     LoopFigures {
         stable,
         gain_margin,
@@ -331,8 +463,94 @@ pub fn analyse(
         delay_margin,
         ms,
         mt,
-        bandwidth,
+        bandwidth: lp.bandwidth(&s),
     }
+}
+
+/// The stride of [`quick_ms`]'s first pass over the grid.
+const QUICK_STRIDE: usize = 8;
+
+/// `max |S|` alone, for the `--max-ms` bound, without a function evaluated off the grid:
+/// every [`QUICK_STRIDE`]-th grid point, then up the grid from the largest to its local
+/// maximum, refined by the parabola through it and its two neighbours; within 10 % of
+/// `near` (the bound, where the decision is close) by [`analyse`]'s own golden-section
+/// search instead. It says nothing of stability ([`quick_stable`] does).
+///
+/// It is [`analyse`]'s Ms within the grid's resolution (10⁻⁵ on a smooth peak) whenever
+/// the largest grid point lies up the slope from the largest strided one; a peak narrower
+/// than a stride could be missed, so the verdict recomputes the winner's Ms in full.
+pub fn quick_ms(
+    grid: &[GridPoint],
+    plant: &ChannelResponse,
+    c: &ControllerPolynomials,
+    near: f64,
+) -> f64 {
+    let s2_at = |i: usize| {
+        let (Some(g), Some(&(np, dp))) = (grid.get(i), plant.on_grid.get(i)) else {
+            return 0.0;
+        };
+        let (nc, dc) = c.at(g.w);
+        let (n, d) = (nc * np, dc * dp);
+        norm2(d) / norm2(n + d)
+    };
+    let (mut value, mut i) = (0..grid.len())
+        .step_by(QUICK_STRIDE)
+        .map(|i| (s2_at(i), i))
+        .fold(
+            (0.0_f64, 0_usize),
+            |best, x| if x.0 > best.0 { x } else { best },
+        );
+    // Up the slope, one grid point at a time, to the local maximum.
+    let (mut below, mut above) = (s2_at(i.wrapping_sub(1)), s2_at(i + 1));
+    while above > value || below > value {
+        if above >= below {
+            (below, value, i) = (value, above, i + 1);
+            above = s2_at(i + 1);
+        } else {
+            (above, value, i) = (value, below, i - 1);
+            below = s2_at(i.wrapping_sub(1));
+        }
+    }
+    // Within 10 % of `near` (the bound) the decision is close: the full analysis's own
+    // refinement, off the grid.
+    if (value.sqrt() - near).abs() <= 0.1 * near {
+        let lp = Loop {
+            grid,
+            model: &plant.model,
+            c,
+        };
+        let (a, b) = lp.around(i);
+        return peak(a, b, |t| lp.s_at(t)).max(value.sqrt());
+    }
+    // The parabola through the three points, in θ (the grid is not uniform).
+    let theta = |i: usize| grid.get(i).map(|g| g.theta);
+    let refined = match (theta(i.wrapping_sub(1)), theta(i), theta(i + 1)) {
+        (Some(a), Some(b), Some(c)) => {
+            let (fa, fb, fc) = (below.sqrt(), value.sqrt(), above.sqrt());
+            // Divided differences: f ≈ fb + p·(x − b) + q·(x − a)(x − b)... its top.
+            let (d1, d2) = ((fb - fa) / (b - a), (fc - fb) / (c - b));
+            let q = (d2 - d1) / (c - a);
+            if q < 0.0 {
+                // f(x) = fa + d1·(x − a) + q·(x − a)(x − b); f'(x*) = 0.
+                let x = 0.5 * (a + b) - d1 / (2.0 * q);
+                fa + d1 * (x - a) + q * (x - a) * (x - b)
+            } else {
+                fb
+            }
+        }
+        _ => value.sqrt(),
+    };
+    refined.max(value.sqrt())
+}
+
+/// Whether the closed loop is stable, for the `--max-ms` bound: the Schur–Cohn test, or
+/// [`analyse`]'s when it cannot decide.
+pub fn quick_stable(
+    grid: &[GridPoint],
+    plant: &ChannelResponse,
+    c: &ControllerPolynomials,
+) -> bool {
+    schur_stable(&plant.model, c).unwrap_or_else(|| analyse(grid, plant, c).stable)
 }
 
 /// Whether `Q(w) = D_c·D_p + N_c·N_p` (in `w = z⁻¹`) has every zero outside the unit

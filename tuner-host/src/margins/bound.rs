@@ -2,8 +2,8 @@
 //! peak Ms exceeds the bound is infeasible: its fitness becomes [`INFEASIBLE`] plus its
 //! Ms, above any AE a feasible channel can have (so no infeasible candidate wins while a
 //! feasible one exists) and still ordered, so a population with none feasible moves
-//! towards the bound. The plant's response is computed once; each candidate's margins
-//! are its controller on that grid (see [`super::analysis`]).
+//! towards the bound. The plant's response is computed once; each candidate's Ms is its
+//! controller on that grid, strided then refined ([`super::analysis::quick_ms`]).
 
 use super::{preset_form, LoopForm, PlantResponse};
 use crate::evaluation::episode::config_for;
@@ -46,13 +46,19 @@ impl<'a> MsBounded<'a> {
     }
 }
 
-/// Each channel's Ms of `genome`'s controller on `plant` (`inf` if unstable).
-fn ms(plant: &AnyPlant, r: &PlantResponse, form: LoopForm, genome: &Genome) -> (f32, f32) {
+/// Each channel's Ms of `genome`'s controller on `plant` (`inf` if unstable; past
+/// `max_ms`, the first operating point's that exceeds it).
+fn ms(
+    plant: &AnyPlant,
+    r: &PlantResponse,
+    form: LoopForm,
+    genome: &Genome,
+    max_ms: f32,
+) -> (f32, f32) {
     let config = config_for(plant, genome);
     (
-        r.channel_margins(Channel::Linear, &config.linear, form).ms,
-        r.channel_margins(Channel::Angular, &config.angular, form)
-            .ms,
+        r.channel_ms(Channel::Linear, &config.linear, form, max_ms),
+        r.channel_ms(Channel::Angular, &config.angular, form, max_ms),
     )
 }
 
@@ -71,9 +77,10 @@ impl Objective for MsBounded<'_> {
     fn evaluate(&mut self, batch: &[Genome]) -> Vec<Fitness> {
         let fitness = self.inner.evaluate(batch);
         let (plant, response, form) = (&self.plant, &self.response, self.form);
+        let max_ms = self.max_ms;
         let peaks: Vec<(f32, f32)> = batch
             .par_iter()
-            .map(|g| ms(plant, response, form, g))
+            .map(|g| ms(plant, response, form, g, max_ms))
             .collect();
         fitness
             .into_iter()

@@ -131,6 +131,7 @@ mod tests {
             notes: Vec::new(),
             robustness: vec![
                 "margins channel=linear gm_db=6.2 gm_rad_s=31.0 pm_deg=65.0 crossover_rad_s=9.5 ms=2.0 mt=1.1 delay_margin_s=0.12 bandwidth_rad_s=14.0".into(),
+                "saturation channel=linear route=train peak_command=1.0 at_limit_percent=2.5".into(),
                 "verdict: ok".into(),
             ],
         }
@@ -258,7 +259,7 @@ mod tests {
     }
 
     #[test]
-    fn margins_verdict_warning_and_note_lines_follow_the_ae_lines_and_round_trip() {
+    fn margins_saturation_verdict_warning_and_note_lines_follow_the_ae_lines_and_round_trip() {
         let file = GainsFile {
             warnings: vec!["one".into(), "two".into()],
             notes: vec!["a fact".into()],
@@ -266,7 +267,7 @@ mod tests {
         };
         let text = render(&file);
         assert!(text.contains(
-            "\n// AE test: linear=0.1 angular=3.4e38\n// margins channel=linear gm_db=6.2 gm_rad_s=31.0 pm_deg=65.0 crossover_rad_s=9.5 ms=2.0 mt=1.1 delay_margin_s=0.12 bandwidth_rad_s=14.0\n// verdict: ok\n// warning: one\n// warning: two\n// note: a fact\n"
+            "\n// AE test: linear=0.1 angular=3.4e38\n// margins channel=linear gm_db=6.2 gm_rad_s=31.0 pm_deg=65.0 crossover_rad_s=9.5 ms=2.0 mt=1.1 delay_margin_s=0.12 bandwidth_rad_s=14.0\n// saturation channel=linear route=train peak_command=1.0 at_limit_percent=2.5\n// verdict: ok\n// warning: one\n// warning: two\n// note: a fact\n"
         ));
         assert_eq!(parse(&text), Ok(file));
         // A line removed leaves a file that says less; a mangled one is rejected.

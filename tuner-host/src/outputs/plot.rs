@@ -5,6 +5,8 @@
 //!   min–median–max;
 //! - `step.svg`: desired against measured velocity on the train and test routes, the
 //!   command on a second axis, rise time, overshoot and steady-state error marked;
+//! - `margins.svg`: per channel, the Nyquist plot of the loop with the 1/Ms circle about
+//!   −1, and its Bode plot with the gain and phase margins marked;
 //! - `compare.svg`: per-algorithm box plots of the test AE (`tuner-host compare`);
 //! - `convergence.svg`: the best train AE against evaluations per algorithm, median and
 //!   interquartile band over seeds, classical rules as markers (`tuner-host compare`);
@@ -24,6 +26,7 @@ mod compare;
 mod convergence;
 mod generations;
 mod identify;
+mod margins;
 mod step;
 
 pub use compare::{compare_svg, compare_svg_string};
@@ -32,6 +35,7 @@ pub use convergence::{
 };
 pub use generations::{ae_svg, params_svg};
 pub use identify::identify_svg;
+pub use margins::{margins_svg, MarginsPanel};
 pub use step::{step_svg, StepPanel};
 
 pub use canvas::PlotError;
@@ -42,7 +46,8 @@ use crate::run::RunResult;
 use plant_model::Route;
 use std::path::Path;
 
-/// Writes `params.svg`, `ae.svg` and `step.svg` of `result` into `dir` (which exists).
+/// Writes `params.svg`, `ae.svg`, `step.svg` and `margins.svg` of `result` into `dir`
+/// (which exists).
 /// The step responses are re-run from rest on `closed_loop`, as `step_*.csv` are.
 ///
 /// # Errors
@@ -86,5 +91,40 @@ pub fn write_run_figures(
         },
     )?;
     output::write_text(&dir.join("step.svg"), durability, &svg)?;
+    output::write_text(
+        &dir.join("margins.svg"),
+        durability,
+        &run_margins_svg(closed_loop, result)?,
+    )?;
     Ok(())
+}
+
+/// `margins.svg` of the result's gains on the run's plant.
+fn run_margins_svg(closed_loop: &ClosedLoop, result: &RunResult) -> Result<String, PlotError> {
+    use crate::genome::Channel;
+    use crate::margins::{preset_form, PlantResponse};
+    let plant = closed_loop.plant();
+    let response = PlantResponse::new(plant).map_err(PlotError::Draw)?;
+    let form = preset_form(plant);
+    let config = &result.config;
+    let curves = [
+        (Channel::Linear, &config.linear),
+        (Channel::Angular, &config.angular),
+    ]
+    .map(|(channel, pid)| {
+        (
+            channel,
+            response.channel_margins(channel, pid, form),
+            response.loop_response(channel, pid, form),
+        )
+    });
+    let panels: Vec<MarginsPanel<'_>> = curves
+        .iter()
+        .map(|(channel, margins, curve)| MarginsPanel {
+            channel: channel.name(),
+            margins: *margins,
+            response: curve,
+        })
+        .collect();
+    margins_svg(&panels)
 }

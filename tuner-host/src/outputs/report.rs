@@ -13,13 +13,17 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The figures as `report.md` embeds them: file name and alt text.
-const FIGURES: [(&str, &str); 3] = [
+const FIGURES: [(&str, &str); 4] = [
     (
         "params.svg",
         "PID gains of the best individual over generations",
     ),
     ("ae.svg", "AE over generations"),
     ("step.svg", "Step response, train and test routes"),
+    (
+        "margins.svg",
+        "Margins per channel: Nyquist of the loop with the 1/Ms circle, Bode with GM and PM",
+    ),
 ];
 
 /// What `report.md` reports on: the run, its plant, its result and the verdict on it.

@@ -44,12 +44,16 @@ pub fn judge(verdict: &mut Verdict, plant: &AnyPlant, config: &DualPidConfig<f32
             continue;
         }
         if c.ms > max_ms {
+            // Robust stability: a plant off its model by a factor (1 + Δ) keeps the loop
+            // stable while |Δ| < 1/|T| at every frequency, so 1/Mt is the smallest
+            // relative error, at the worst frequency, that can make it unstable (1/Ms is
+            // the distance of L from −1, an error of the loop's value, not of the plant's).
             warnings.push(format!(
-                "{name} loop: Ms {:.2} > {max_ms} (the sensitivity peak: disturbances near {:.1} rad/s are amplified {:.2}×, and a plant {:.0} % off can make it unstable)",
+                "{name} loop: Ms {:.2} > {max_ms} (the sensitivity peak: some disturbances are amplified {:.2}×; with Mt {:.2}, a plant {:.0} % off its model at the worst frequency can make the loop unstable)",
                 c.ms,
-                c.crossover_rad_s,
                 c.ms,
-                100.0 / c.ms
+                c.mt,
+                100.0 / c.mt
             ));
         }
         if c.gm_db < MIN_GM_DB {
@@ -128,6 +132,41 @@ mod tests {
         let mut v = Verdict::default();
         judge(&mut v, &plant, &config, DEFAULT_MAX_MS);
         v
+    }
+
+    /// The plant error the Ms warning names is 1/Mt, the robust-stability bound on a
+    /// relative plant error, not 1/Ms.
+    #[test]
+    fn the_ms_warning_names_the_plant_error_one_over_mt() {
+        let (v, kp) = (4..40)
+            .map(|i| i as f32 * 0.25)
+            .map(|kp| (verdict_of(kp, 0.1), kp))
+            .find(|(v, _)| {
+                v.do_not_flash.is_empty()
+                    && v.warnings.iter().any(|w| w.starts_with("linear loop: Ms "))
+            })
+            .unwrap_or_else(|| panic!("no stable loop past Ms 2"));
+        let p = FopdtParams {
+            dead_time_s: 0.1,
+            ..FopdtParams::default()
+        };
+        let plant = AnyPlant::Fopdt(Fopdt::new(p, p).unwrap_or_else(|e| panic!("{e}")));
+        let response = PlantResponse::new(&plant).unwrap_or_else(|e| panic!("{e}"));
+        let m = response.channel_margins(
+            Channel::Linear,
+            &textbook_loop(Gains::new(kp, 2.0 * kp, 0.0)),
+            margins::LoopForm::Effort,
+        );
+        assert!(m.ms > 2.0 && (m.mt - m.ms).abs() > 0.05, "{m:?}");
+        let warning = v
+            .warnings
+            .iter()
+            .find(|w| w.starts_with("linear loop: Ms "))
+            .map_or("", String::as_str);
+        assert!(
+            warning.contains(&format!("a plant {:.0} % off", 100.0 / m.mt)),
+            "{warning} ({m:?})"
+        );
     }
 
     #[test]

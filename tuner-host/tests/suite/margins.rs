@@ -173,6 +173,30 @@ fn evaluate_prints_margins_lines_after_the_ae_line_for_every_plant() {
             lines[0].starts_with("route=train ae_linear="),
             "{plant}: {text}"
         );
+        // Then, for the route run, each channel's peak command and share at a limit.
+        for (line, channel) in lines[3..5].iter().zip(["linear", "angular"]) {
+            let fields: Vec<(&str, &str)> = line
+                .split(' ')
+                .skip(1)
+                .map(|kv| kv.split_once('=').unwrap())
+                .collect();
+            let keys: Vec<&str> = fields.iter().map(|f| f.0).collect();
+            assert_eq!(
+                keys,
+                ["channel", "route", "peak_command", "at_limit_percent"],
+                "{plant}: {line}"
+            );
+            assert!(
+                line.starts_with(&format!("saturation channel={channel} route=train ")),
+                "{plant}: {line}"
+            );
+            let share: f32 = fields[3].1.parse().unwrap();
+            let peak: f32 = fields[2].1.parse().unwrap();
+            assert!(
+                (0.0..=100.0).contains(&share) && peak > 0.0,
+                "{plant}: {line}"
+            );
+        }
         for (line, channel) in lines[1..3].iter().zip(["linear", "angular"]) {
             let keys: Vec<&str> = line
                 .split(' ')
@@ -288,5 +312,165 @@ fn a_loop_crossing_minus_180_only_at_nyquist_has_its_gain_margin_there() {
         (f64::from(m.gm_rad_s) - std::f64::consts::PI / 0.02).abs() < 0.01,
         "{}",
         m.gm_rad_s
+    );
+}
+
+/// The value of `key=` in `channel`'s margins line of `evaluate`'s output.
+fn field_of(text: &str, channel: &str, key: &str) -> f32 {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&format!("margins channel={channel} ")))
+        .unwrap();
+    let v = line
+        .split(' ')
+        .find_map(|kv| kv.strip_prefix(&format!("{key}=")))
+        .unwrap();
+    v.parse().unwrap()
+}
+
+/// The mis-identified case: gains tuned on the fit of a log that did not start at
+/// rest (linear τ 22 % short, no dead time) are unstable on the true plant. `evaluate` on
+/// the truth says so with margins a control engineer reads as "past instability": Ms
+/// infinite, and the gain and phase margins both negative (the phase followed from 0 Hz,
+/// not folded back to a positive angle), where the model's own loop has them positive.
+#[test]
+fn gains_tuned_on_a_misidentified_model_are_unstable_on_the_truth_with_negative_margins() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures");
+    let model = format!("{fixtures}/misidentified_fopdt.toml");
+    let truth = format!("{fixtures}/effort_fopdt.toml");
+    crate::support::cli::tuner_ok(
+        &[
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            &model,
+            "--experiment",
+            "3",
+            "--seed",
+            "1",
+            "--emit",
+            "g.rs",
+            "--out",
+            "out",
+            "-q",
+        ],
+        dir.path(),
+    );
+    let evaluate = |config: &str| {
+        let o = crate::support::cli::tuner_ok(
+            &[
+                "evaluate",
+                "--gains",
+                "g.rs",
+                "--plant",
+                "fopdt",
+                "--plant-config",
+                config,
+            ],
+            dir.path(),
+        );
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let on_model = evaluate(&model);
+    assert!(
+        field_of(&on_model, "linear", "ms").is_finite(),
+        "{on_model}"
+    );
+    assert!(field_of(&on_model, "linear", "gm_db") > 0.0, "{on_model}");
+    assert!(field_of(&on_model, "linear", "pm_deg") > 0.0, "{on_model}");
+    let on_truth = evaluate(&truth);
+    assert!(
+        field_of(&on_truth, "linear", "ms").is_infinite(),
+        "{on_truth}"
+    );
+    assert!(field_of(&on_truth, "linear", "gm_db") < 0.0, "{on_truth}");
+    assert!(field_of(&on_truth, "linear", "pm_deg") < 0.0, "{on_truth}");
+    assert_eq!(field_of(&on_truth, "linear", "delay_margin_s"), 0.0);
+}
+
+/// A small deterministic generator for the sweeps below.
+fn lcg(state: &mut u64) -> f32 {
+    *state = state
+        .wrapping_mul(6_364_136_223_846_793_005)
+        .wrapping_add(1_442_695_040_888_963_407);
+    (*state >> 40) as f32 / (1u64 << 24) as f32
+}
+
+/// Gains over the search box's range, every plant kind, both forms (velocity on the
+/// rational plants): every unstable loop has a gain margin under 0 dB and a phase margin
+/// of at most 0° (never the positive figures of a stable loop), and the Ms that
+/// `--max-ms` computes quickly is the full analysis's up to Ms 3 (within 0.1 % far from
+/// the bound, 10⁻⁵ at it), and over 2.5 above (a second, narrower peak can be missed).
+#[test]
+fn unstable_loops_have_no_positive_margins_and_the_quick_ms_is_the_full_one() {
+    let mut state = 7_u64;
+    let (mut unstable, mut loops, mut past_minus_180) = (0, 0, 0);
+    for name in ["fopdt", "sopdt", "morse-like", "husky"] {
+        let plant = plant_model::AnyPlant::preset(name).unwrap();
+        let response = PlantResponse::new(&plant).unwrap();
+        let forms: &[LoopForm] = match name {
+            "fopdt" | "sopdt" => &[LoopForm::Effort, LoopForm::Velocity],
+            _ => &[LoopForm::Effort],
+        };
+        for &form in forms {
+            for _ in 0..40 {
+                let scale = if form == LoopForm::Velocity { 0.2 } else { 8.0 };
+                let gains = Gains::new(
+                    scale * lcg(&mut state),
+                    scale * 4.0 * lcg(&mut state),
+                    0.2 * scale * lcg(&mut state) * lcg(&mut state),
+                );
+                let config =
+                    plant_model::controller_setup::default_controller(&plant, gains, gains);
+                for channel in [Channel::Linear, Channel::Angular] {
+                    let pid = match channel {
+                        Channel::Linear => &config.linear,
+                        Channel::Angular => &config.angular,
+                    };
+                    let m = response.channel_margins(channel, pid, form);
+                    // Far from any bound (the parabola's refinement), and at one.
+                    let quick = response.channel_ms(channel, pid, form, f32::INFINITY);
+                    let at_bound = response.channel_ms(channel, pid, form, m.ms);
+                    loops += 1;
+                    if m.stable {
+                        let agree = if m.ms <= 3.0 {
+                            (quick - m.ms).abs() <= 1e-3 * m.ms
+                                && (at_bound - m.ms).abs() <= 1e-5 * m.ms
+                        } else {
+                            quick > 2.5 && at_bound > 2.5
+                        };
+                        assert!(
+                            agree,
+                            "{name} {form:?} {gains:?}: quick Ms {quick} ({at_bound} at the bound), full {}",
+                            m.ms
+                        );
+                    } else {
+                        unstable += 1;
+                        assert!(
+                            quick.is_infinite() && at_bound.is_infinite(),
+                            "{name} {gains:?}: {quick}"
+                        );
+                        // With one integrator in the loop (effort form on a stable
+                        // plant) a crossing left of −1 exists for every unstable loop
+                        // (Nyquist): its gain margin is measured, under 0 dB. With two
+                        // (velocity form, morse-like) less gain can be what fails.
+                        let one_integrator = form == LoopForm::Effort && name != "morse-like";
+                        assert!(
+                            (m.gm_db < 0.0 || (!one_integrator && m.gm_db <= 0.0))
+                                && m.pm_deg <= 0.0,
+                            "{name} {form:?} {gains:?}: unstable with {m:?}"
+                        );
+                        past_minus_180 += usize::from(m.pm_deg < 0.0 && m.pm_deg.is_finite());
+                    }
+                }
+            }
+        }
+    }
+    assert!(unstable >= 20 && unstable < loops, "{unstable} of {loops}");
+    // Most are unstable at their crossover, with a phase measured past −180°.
+    assert!(
+        2 * past_minus_180 > unstable,
+        "{past_minus_180} of {unstable}"
     );
 }

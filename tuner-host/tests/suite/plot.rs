@@ -37,7 +37,7 @@ const TINY: [&str; 10] = [
     "1",
 ];
 
-const RUN_FIGURES: [&str; 3] = ["params.svg", "ae.svg", "step.svg"];
+const RUN_FIGURES: [&str; 4] = ["params.svg", "ae.svg", "step.svg", "margins.svg"];
 
 /// `tuner-host` with no terminal (stdin from /dev/null, output piped), no font
 /// configuration, an empty home and nothing else of the caller's environment.
@@ -169,6 +169,57 @@ fn each_run_figure_parses_and_shows_its_series_titles_and_units() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
         assert!(!name.ends_with(".tmp"), "temporary file left: {name}");
     }
+}
+
+/// `margins.svg`: per channel a Nyquist panel (L, the 1/Ms circle about −1, the unit
+/// circle, the −1 point) and a Bode panel (magnitude and phase, the GM and PM marks),
+/// captioned with the figures of the run's `margins` lines.
+#[test]
+fn margins_svg_draws_nyquist_with_the_ms_circle_and_bode_with_gm_and_pm() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = tiny_run(dir.path(), &["--plot"]);
+    let svg = read(&out.join("margins.svg"));
+    let f = figure(&svg);
+    for t in [
+        "linear: Nyquist of L, Ms = ",
+        "angular: Nyquist of L, Ms = ",
+        "(circle: radius 1/Ms about −1)",
+        "linear: Bode of L, GM = ",
+        "angular: Bode of L, GM = ",
+        "PM = ",
+        "−1",
+        "Re L",
+        "|L| (dB)",
+        "phase of L (°)",
+        "frequency (rad/s)",
+        "1/Ms circle about −1; GM",
+    ] {
+        assert!(has_text(&f, t), "margins.svg has no {t:?}: {:?}", f.texts);
+    }
+    // Per channel: L and its mirror, the 1/Ms circle, the unit circle, |L| and the phase.
+    assert!(f.line_series >= 12, "{} line series", f.line_series);
+    // The captions carry the run's own figures.
+    let report = read(&out.join("report.md"));
+    let ms = report
+        .lines()
+        .find(|l| l.starts_with("margins channel=linear "))
+        .and_then(|l| l.split(' ').find_map(|kv| kv.strip_prefix("ms=")))
+        .map(|v| v.parse::<f64>().unwrap())
+        .expect("a margins line in report.md");
+    let caption = f
+        .texts
+        .iter()
+        .map(|t| t.trim())
+        .find(|t| t.starts_with("linear: Nyquist of L, Ms = "))
+        .unwrap();
+    let shown: f64 = caption
+        .trim_start_matches("linear: Nyquist of L, Ms = ")
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((shown - ms).abs() <= 0.01 * ms, "{caption} against ms={ms}");
 }
 
 #[test]

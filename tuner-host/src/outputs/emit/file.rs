@@ -57,8 +57,8 @@ pub struct GainsFile {
     pub warnings: Vec<String>,
     /// The verdict's notes (facts about the routes), one `// note: ` header line each.
     pub notes: Vec<String>,
-    /// The result's `margins channel=...` lines and its `verdict: ...` line, one `// `
-    /// header line each, after the AE lines (empty for a file without them).
+    /// The result's `margins channel=...` and `saturation channel=...` lines and its
+    /// `verdict: ...` line, one `// ` header line each, after the AE lines (empty for a file without them).
     pub robustness: Vec<String>,
 }
 

@@ -174,11 +174,16 @@ pub(super) fn header_lines(text: &str, prefix: &str) -> Vec<String> {
         .collect()
 }
 
-/// The header's `// margins ...` and `// verdict: ...` lines, without the `// `.
+/// The header's `// margins ...`, `// saturation ...` and `// verdict: ...` lines, without
+/// the `// `.
 pub(super) fn robustness_lines(text: &str) -> Vec<String> {
     header_lines(text, "// ")
         .into_iter()
-        .filter(|l| l.starts_with("margins channel=") || l.starts_with("verdict: "))
+        .filter(|l| {
+            l.starts_with("margins channel=")
+                || l.starts_with("saturation channel=")
+                || l.starts_with("verdict: ")
+        })
         .collect()
 }
 
