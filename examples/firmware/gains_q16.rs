@@ -10,10 +10,16 @@
 // AE test: linear=0.064466625 angular=0.013819858
 // margins channel=linear gm_db=8.208092 gm_rad_s=40.28066 pm_deg=53.63342 crossover_rad_s=16.363083 ms=1.8225386 mt=1.1291468 delay_margin_s=0.05720681 bandwidth_rad_s=37.94545
 // margins channel=angular gm_db=4.03329 gm_rad_s=58.387592 pm_deg=79.69308 crossover_rad_s=20.69263 ms=2.7472422 mt=1.7781283 delay_margin_s=0.06721748 bandwidth_rad_s=76.840836
-// verdict: doubtful: angular loop: Ms 2.75 > 2 (the sensitivity peak: disturbances near 20.7 rad/s are amplified 2.75×, and a plant 36 % off can make it unstable); try: tuner-host --algorithm ep-plus --seed 1 --scalar i16f16 --out target/firmware-gains/i16f16 --emit examples/firmware/gains_q16.rs --max-ms 1.6
-// warning: angular loop: Ms 2.75 > 2 (the sensitivity peak: disturbances near 20.7 rad/s are amplified 2.75×, and a plant 36 % off can make it unstable)
+// saturation channel=linear route=train peak_command=0.75328064 at_limit_percent=0.6666667
+// saturation channel=angular route=train peak_command=0.37077332 at_limit_percent=0.6666667
+// saturation channel=linear route=test peak_command=1.0 at_limit_percent=50.0
+// saturation channel=angular route=test peak_command=0.8858948 at_limit_percent=50.0
+// verdict: doubtful: angular loop: Ms 2.75 > 2 (the sensitivity peak: some disturbances are amplified 2.75×; with Mt 1.78, a plant 56 % off its model at the worst frequency can make the loop unstable); try: tuner-host --algorithm ep-plus --seed 1 --scalar i16f16 --out target/firmware-gains/i16f16 --emit examples/firmware/gains_q16.rs --max-ms 1.6
+// warning: angular loop: Ms 2.75 > 2 (the sensitivity peak: some disturbances are amplified 2.75×; with Mt 1.78, a plant 56 % off its model at the worst frequency can make the loop unstable)
 // warning: angular loop: gain margin 4.0 dB < 6 dB (a loop gain 1.59× higher oscillates at 58.4 rad/s)
 // note: the test route's step 2 asks for 0.7 m/s with 0.7 rad/s: the husky plant cannot reach it with the command held at its limit (linear error stays 0.099 m/s); a fact about the route, not the gains
+// note: linear loop: the command is at its limit on 50 % of the test route's samples (peak |command| 1.000; over 25 %): the margins, of the loop in its linear range, do not describe it there; the route asks for a setpoint the plant cannot reach
+// note: angular loop: the command is at its limit on 50 % of the test route's samples (peak |command| 0.886; over 25 %): the margins, of the loop in its linear range, do not describe it there; the route asks for a setpoint the plant cannot reach
 
 /// Sample time the gains were tuned for, in seconds: the period to run the loop at
 /// (`CONFIG` holds its `I16F16` rounding, as the tuner's controller did).

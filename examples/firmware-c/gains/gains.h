@@ -10,10 +10,16 @@
 // AE test: linear=0.06349164 angular=0.014378424
 // margins channel=linear gm_db=7.0789766 gm_rad_s=41.97759 pm_deg=53.637478 crossover_rad_s=18.142668 ms=1.967817 mt=1.1895366 delay_margin_s=0.051599387 bandwidth_rad_s=44.530487
 // margins channel=angular gm_db=3.9541113 gm_rad_s=59.98806 pm_deg=86.88152 crossover_rad_s=17.056856 ms=2.7785013 mt=1.8023571 delay_margin_s=0.08890083 bandwidth_rad_s=78.761475
-// verdict: doubtful: angular loop: Ms 2.78 > 2 (the sensitivity peak: disturbances near 17.1 rad/s are amplified 2.78×, and a plant 36 % off can make it unstable); try: tuner-host --algorithm ep-plus --seed 1 --out target/firmware-gains/c --emit examples/firmware-c/gains/gains.h --max-ms 1.6
-// warning: angular loop: Ms 2.78 > 2 (the sensitivity peak: disturbances near 17.1 rad/s are amplified 2.78×, and a plant 36 % off can make it unstable)
+// saturation channel=linear route=train peak_command=0.8275225 at_limit_percent=0.6666667
+// saturation channel=angular route=train peak_command=0.31725246 at_limit_percent=0.6666667
+// saturation channel=linear route=test peak_command=1.0 at_limit_percent=50.0
+// saturation channel=angular route=test peak_command=0.8358025 at_limit_percent=50.0
+// verdict: doubtful: angular loop: Ms 2.78 > 2 (the sensitivity peak: some disturbances are amplified 2.78×; with Mt 1.80, a plant 55 % off its model at the worst frequency can make the loop unstable); try: tuner-host --algorithm ep-plus --seed 1 --out target/firmware-gains/c --emit examples/firmware-c/gains/gains.h --max-ms 1.6
+// warning: angular loop: Ms 2.78 > 2 (the sensitivity peak: some disturbances are amplified 2.78×; with Mt 1.80, a plant 55 % off its model at the worst frequency can make the loop unstable)
 // warning: angular loop: gain margin 4.0 dB < 6 dB (a loop gain 1.58× higher oscillates at 60.0 rad/s)
 // note: the test route's step 2 asks for 0.7 m/s with 0.7 rad/s: the husky plant cannot reach it with the command held at its limit (linear error stays 0.098 m/s); a fact about the route, not the gains
+// note: linear loop: the command is at its limit on 50 % of the test route's samples (peak |command| 1.000; over 25 %): the margins, of the loop in its linear range, do not describe it there; the route asks for a setpoint the plant cannot reach
+// note: angular loop: the command is at its limit on 50 % of the test route's samples (peak |command| 0.836; over 25 %): the margins, of the loop in its linear range, do not describe it there; the route asks for a setpoint the plant cannot reach
 
 #ifndef EVOPID_GAINS_H
 #define EVOPID_GAINS_H
