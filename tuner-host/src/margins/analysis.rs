@@ -581,8 +581,11 @@ pub fn schur_stable(plant: &ChannelModel, c: &ControllerPolynomials) -> Option<b
     while q.last().is_some_and(|v| v.abs() <= 1e-14 * scale) {
         q.pop();
     }
-    // The closed loop's polynomial in z: Q's coefficients reversed.
+    // The closed loop's polynomial in z: Q's coefficients reversed. Each step of the
+    // recursion writes the next, one degree lower, into the other buffer (no allocation
+    // per step: `--max-ms` runs this for every candidate).
     let mut a: Vec<f64> = q.into_iter().rev().collect();
+    let mut b: Vec<f64> = Vec::with_capacity(a.len());
     while a.len() > 1 {
         let (first, last) = (*a.first()?, *a.last()?);
         if last == 0.0 {
@@ -592,16 +595,23 @@ pub fn schur_stable(plant: &ChannelModel, c: &ControllerPolynomials) -> Option<b
             return Some(false);
         }
         let n = a.len() - 1;
-        a = (0..n)
-            .map(|k| Some(last * a.get(k + 1)? - first * a.get(n - 1 - k)?))
-            .collect::<Option<Vec<f64>>>()?;
+        // b_k = last·a_{k+1} − first·a_{n−1−k}, k = 0..n.
+        b.clear();
+        b.extend(
+            a.iter()
+                .skip(1)
+                .zip(a.iter().take(n).rev())
+                .map(|(x, y)| last * x - first * y),
+        );
         // Scaled back to a largest coefficient of 1: the products grow or shrink with
         // the degree (a dead time of 63 samples) past what an f64 holds.
-        let m = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let m = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         if !(m.is_finite() && m > 0.0) {
             return None;
         }
-        a.iter_mut().for_each(|v| *v /= m);
+        let inverse = 1.0 / m;
+        b.iter_mut().for_each(|v| *v *= inverse);
+        std::mem::swap(&mut a, &mut b);
     }
     Some(true)
 }
