@@ -127,7 +127,7 @@ pub fn judge(
 }
 
 /// [`judge`] with the Ms bound `max_ms` (`--max-ms`): the winner's episodes on the train
-/// and test routes, checked step by step ([`StepChecks`]), against the SIMC baseline, then
+/// and test routes, checked step by step, against the SIMC baseline, then
 /// its margins ([`margins::judge`]) and its commands at their limits ([`saturation`]).
 pub fn judge_with(
     closed_loop: &ClosedLoop,

@@ -471,7 +471,7 @@ pub fn analyse(
 const QUICK_STRIDE: usize = 8;
 
 /// `max |S|` alone, for the `--max-ms` bound, without a function evaluated off the grid:
-/// every [`QUICK_STRIDE`]-th grid point, then up the grid from the largest to its local
+/// every 8th (`QUICK_STRIDE`) grid point, then up the grid from the largest to its local
 /// maximum, refined by the parabola through it and its two neighbours; within 10 % of
 /// `near` (the bound, where the decision is close) by [`analyse`]'s own golden-section
 /// search instead. It says nothing of stability ([`quick_stable`] does).
