@@ -106,6 +106,11 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     };
     let scalar = args.scalar.unwrap_or(file.scalar);
     let margins = crate::margins::lines(&plant, &file.config).map_err(Failure::new)?;
+    let unstable = crate::verdict::margins::unstable_verdict(
+        &plant,
+        &file.config,
+        &retune_command(plant_name, args.plant_config.as_deref()),
+    );
     let closed_loop = ClosedLoop::new(plant, scalar);
     let route = args.route.route();
     let (report, samples) = closed_loop
@@ -139,7 +144,23 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
             .map_err(Failure::new)?;
     }
     print_stdout(&text)?;
+    if let Some(line) = unstable {
+        print_stdout(&format!("{line}\n"))?;
+    }
     Ok(0)
+}
+
+/// The tuning command an unstable loop's `try:` suggests: the plant evaluated on, under
+/// the Ms bound the verdict recommends.
+fn retune_command(plant: PlantName, config: Option<&std::path::Path>) -> String {
+    match config {
+        Some(c) => format!(
+            "tuner-host --algorithm ep-plus --plant {} --plant-config {}",
+            plant.name(),
+            c.display()
+        ),
+        None => format!("tuner-host --algorithm ep-plus --plant {}", plant.name()),
+    }
 }
 
 /// On the file's own plant and number type its header's AE line for this route is what

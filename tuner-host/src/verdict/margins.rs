@@ -75,6 +75,21 @@ pub fn judge(verdict: &mut Verdict, plant: &AnyPlant, config: &DualPidConfig<f32
     verdict.warnings = warnings;
 }
 
+/// `evaluate`'s verdict: `Some("verdict: do not flash: ...")` when a channel's loop of
+/// `config` on `plant` is unstable (the figures a tuning run warns of, and a doubtful
+/// verdict, stay the tuning run's: `evaluate` prints them as its `margins` lines only).
+/// `retune` is the tuning command its `try:` suggests.
+#[must_use]
+pub fn unstable_verdict(
+    plant: &AnyPlant,
+    config: &DualPidConfig<f32>,
+    retune: &str,
+) -> Option<String> {
+    let mut verdict = Verdict::default();
+    judge(&mut verdict, plant, config, f32::INFINITY);
+    (!verdict.do_not_flash.is_empty()).then(|| verdict.line(retune))
+}
+
 impl Verdict {
     /// Appends the `verdict: ` line for the run `retune` to [`Verdict::robustness`] and
     /// returns it.

@@ -387,6 +387,17 @@ fn gains_tuned_on_a_misidentified_model_are_unstable_on_the_truth_with_negative_
     assert!(field_of(&on_truth, "linear", "gm_db") < 0.0, "{on_truth}");
     assert!(field_of(&on_truth, "linear", "pm_deg") < 0.0, "{on_truth}");
     assert_eq!(field_of(&on_truth, "linear", "delay_margin_s"), 0.0);
+    // On the model the loop is stable: no verdict line. On the truth it is unstable:
+    // `evaluate`'s last line says do not flash, and what to run instead.
+    assert!(!on_model.contains("verdict:"), "{on_model}");
+    let last = on_truth.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("verdict: do not flash: the linear loop is unstable")
+            && last.ends_with(&format!(
+                "; try: tuner-host --algorithm ep-plus --plant fopdt --plant-config {truth} --max-ms 1.6"
+            )),
+        "{on_truth}"
+    );
 }
 
 /// A small deterministic generator for the sweeps below.
