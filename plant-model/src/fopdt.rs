@@ -144,6 +144,11 @@ impl Fopdt {
         Ok(self)
     }
 
+    /// The sensor noise on its measurement (both standard deviations 0: none).
+    pub fn noise(&self) -> SensorNoise {
+        self.noise.setting()
+    }
+
     /// The parameters of both channels.
     pub fn params(&self) -> Twist<FopdtParams> {
         self.params

@@ -84,7 +84,7 @@ pub use noise::SensorNoise;
 pub use plant::{AnyPlant, Plant};
 pub use route::{DynamicRouteConfig, Route, Segment, Shape, MAX_SEGMENTS};
 pub use sopdt::{Sopdt, SopdtParams};
-pub use words::{Words, CONTROLLER_WORD_NAMES, MAX_WORDS};
+pub use words::{Words, CONTROLLER_WORD_NAMES, MAX_WORDS, NOISE_WORD_NAMES};
 
 /// The control period, s: the paper's 50 samples per second.
 pub const SAMPLE_TIME_S: f32 = 0.02;

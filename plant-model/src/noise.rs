@@ -138,6 +138,11 @@ impl NoiseSource {
         self.setting.linear_std == 0.0 && self.setting.angular_std == 0.0
     }
 
+    /// The setting the source draws from.
+    pub(crate) const fn setting(&self) -> SensorNoise {
+        self.setting
+    }
+
     /// Back to the start of the stream.
     pub(crate) fn reset(&mut self) {
         self.gaussian = Gaussian::new(self.setting.seed);

@@ -185,6 +185,11 @@ impl Sopdt {
         Ok(self)
     }
 
+    /// The sensor noise on its measurement (both standard deviations 0: none).
+    pub fn noise(&self) -> SensorNoise {
+        self.noise.setting()
+    }
+
     /// The parameters of both channels.
     pub fn params(&self) -> Twist<SopdtParams> {
         self.params

@@ -71,6 +71,16 @@ const HUSKY_NAMES: [&str; 20] = [
     "noise.seed (high 32 bits)",
 ];
 
+/// The words of a `fopdt` or `sopdt` plant's sensor noise, after the channels' words when
+/// the plant has noise (any of its fields not 0): a plant without noise keeps the words
+/// it had before the presets took a `[noise]` table.
+pub const NOISE_WORD_NAMES: [&str; 4] = [
+    "noise.linear_std",
+    "noise.angular_std",
+    "noise.seed (low 32 bits)",
+    "noise.seed (high 32 bits)",
+];
+
 /// The words of a controller setup, after the preset's when it is not the preset's own.
 /// An enum is its index in the list the name gives.
 pub const CONTROLLER_WORD_NAMES: [&str; 12] = [
@@ -121,6 +131,15 @@ impl Reader<'_> {
         let low = u64::from(self.word()?);
         let high = u64::from(self.word()?);
         Ok(SensorNoise::new(linear, angular, low | (high << 32)))
+    }
+
+    /// The noise block of a `fopdt` or `sopdt` plant, when the words left hold one.
+    fn optional_noise(&mut self, name: &str) -> Result<Option<SensorNoise>, PlantError> {
+        if !has_noise_block(name, self.words.len()) {
+            return Ok(None);
+        }
+        self.names = NOISE_WORD_NAMES.iter();
+        self.noise().map(Some)
     }
 
     fn controller(&mut self) -> Result<ControllerSetup, PlantError> {
@@ -212,11 +231,35 @@ fn push_controller(out: &mut Words, s: &ControllerSetup) {
     }
 }
 
+/// Whether `rest` words after a preset's own words start with a noise block: `fopdt` and
+/// `sopdt` only, with or without a controller block after it.
+fn has_noise_block(name: &str, rest: usize) -> bool {
+    matches!(name, "fopdt" | "sopdt")
+        && (rest == NOISE_WORD_NAMES.len()
+            || rest == NOISE_WORD_NAMES.len() + CONTROLLER_WORD_NAMES.len())
+}
+
 fn push_noise(out: &mut Words, noise: &SensorNoise) {
     let _ = out.push(noise.linear_std.to_bits());
     let _ = out.push(noise.angular_std.to_bits());
     let _ = out.push(noise.seed as u32);
     let _ = out.push((noise.seed >> 32) as u32);
+}
+
+/// The noise of a `fopdt` or `sopdt` plant (none for another preset).
+fn p_noise(plant: &AnyPlant) -> SensorNoise {
+    match plant {
+        AnyPlant::Fopdt(p) => p.noise(),
+        AnyPlant::Sopdt(p) => p.noise(),
+        AnyPlant::Husky(_) | AnyPlant::MorseLike(_) => SensorNoise::default(),
+    }
+}
+
+/// The noise block, when the noise is not all 0.
+fn push_optional_noise(out: &mut Words, noise: SensorNoise) {
+    if noise != SensorNoise::default() {
+        push_noise(out, &noise);
+    }
 }
 
 impl AnyPlant {
@@ -235,23 +278,39 @@ impl AnyPlant {
         }
     }
 
-    /// What the `i`-th word of preset `name`'s [`AnyPlant::to_words`] is.
+    /// What the `i`-th word of preset `name`'s [`AnyPlant::to_words`] is, for words
+    /// without the optional noise block of `fopdt` and `sopdt` (see
+    /// [`AnyPlant::word_name_in`]).
     pub fn word_name(name: &str, i: usize) -> &'static str {
+        Self::word_name_in(name, 0, i)
+    }
+
+    /// What the `i`-th of `count` words of preset `name`'s [`AnyPlant::to_words`] is:
+    /// the count says whether a `fopdt` or `sopdt` plant's words carry its noise
+    /// ([`NOISE_WORD_NAMES`]).
+    pub fn word_name_in(name: &str, count: usize, i: usize) -> &'static str {
         let own = Self::word_names(name);
-        match own.get(i) {
-            Some(n) => n,
-            None => i
-                .checked_sub(own.len())
-                .and_then(|j| CONTROLLER_WORD_NAMES.get(j))
-                .copied()
-                .unwrap_or("(extra word)"),
+        if let Some(n) = own.get(i) {
+            return n;
         }
+        let mut rest = i - own.len();
+        if has_noise_block(name, count.saturating_sub(own.len())) {
+            if let Some(n) = NOISE_WORD_NAMES.get(rest) {
+                return n;
+            }
+            rest -= NOISE_WORD_NAMES.len();
+        }
+        CONTROLLER_WORD_NAMES
+            .get(rest)
+            .copied()
+            .unwrap_or("(extra word)")
     }
 
     /// This plant's parameters as words: each `f32` as its bits, each integer as itself, a
     /// 64-bit seed as two words (low first), in the order of [`AnyPlant::word_names`].
-    /// A plant's noise comes along for `husky` and `morse-like` (their parameters hold it);
-    /// `fopdt` and `sopdt` parameters have none.
+    /// A plant's noise comes along: for `husky` and `morse-like` always (their parameters
+    /// hold it), for `fopdt` and `sopdt` after the channels' words when it is not all 0
+    /// ([`NOISE_WORD_NAMES`]), so a plant without noise has the words it always had.
     pub fn to_words(&self) -> Words {
         let mut out = Words::new();
         // Every preset's words fit in MAX_WORDS, so no push below can fail.
@@ -263,6 +322,7 @@ impl AnyPlant {
                         let _ = out.push(v.to_bits());
                     }
                 }
+                push_optional_noise(&mut out, p_noise(self));
             }
             Self::Sopdt(p) => {
                 let p = p.params();
@@ -271,6 +331,7 @@ impl AnyPlant {
                         let _ = out.push(v.to_bits());
                     }
                 }
+                push_optional_noise(&mut out, p_noise(self));
             }
             Self::MorseLike(p) => {
                 let p = p.params();
@@ -333,7 +394,11 @@ impl AnyPlant {
                     })
                 };
                 let (linear, angular) = (channel()?, channel()?);
-                AnyPlant::Fopdt(Fopdt::new(linear, angular)?)
+                let plant = Fopdt::new(linear, angular)?;
+                AnyPlant::Fopdt(match r.optional_noise(name)? {
+                    Some(noise) => plant.with_noise(noise)?,
+                    None => plant,
+                })
             }
             "sopdt" => {
                 let mut channel = || -> Result<SopdtParams, PlantError> {
@@ -345,7 +410,11 @@ impl AnyPlant {
                     })
                 };
                 let (linear, angular) = (channel()?, channel()?);
-                AnyPlant::Sopdt(Sopdt::new(linear, angular)?)
+                let plant = Sopdt::new(linear, angular)?;
+                AnyPlant::Sopdt(match r.optional_noise(name)? {
+                    Some(noise) => plant.with_noise(noise)?,
+                    None => plant,
+                })
             }
             "morse-like" => AnyPlant::MorseLike(MorseLike::new(MorseLikeParams {
                 lag_time_constant_s: r.f32()?,

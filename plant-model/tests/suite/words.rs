@@ -99,3 +99,55 @@ fn a_controller_setup_other_than_the_presets_travels_with_the_words() {
         "command"
     );
 }
+
+#[test]
+fn fopdt_and_sopdt_noise_travels_with_the_words() {
+    use plant_model::{CommandForm, ControllerSetup, NOISE_WORD_NAMES};
+    use plant_model::{Fopdt, FopdtParams, Sopdt, SopdtParams, CONTROLLER_WORD_NAMES};
+    let noise = SensorNoise::new(0.004, 0.0, (7 << 32) | 3);
+    let fopdt = Fopdt::new(FopdtParams::default(), FopdtParams::default())
+        .unwrap()
+        .with_noise(noise)
+        .unwrap();
+    let sopdt = Sopdt::new(SopdtParams::default(), SopdtParams::default())
+        .unwrap()
+        .with_noise(noise)
+        .unwrap();
+    let setup = ControllerSetup::identified(CommandForm::Velocity, 0.8, 1.2);
+    for plant in [AnyPlant::Fopdt(fopdt), AnyPlant::Sopdt(sopdt)] {
+        for with_setup in [false, true] {
+            let plant = if with_setup {
+                plant.with_controller(setup).unwrap()
+            } else {
+                plant
+            };
+            let words = plant.to_words();
+            let own = AnyPlant::word_names(plant.name()).len();
+            let extra = if with_setup {
+                CONTROLLER_WORD_NAMES.len()
+            } else {
+                0
+            };
+            assert_eq!(words.len(), own + NOISE_WORD_NAMES.len() + extra);
+            assert_eq!(
+                AnyPlant::word_name_in(plant.name(), words.len(), own + 2),
+                "noise.seed (low 32 bits)"
+            );
+            if with_setup {
+                assert_eq!(
+                    AnyPlant::word_name_in(plant.name(), words.len(), own + 4),
+                    "controller.command (0 effort, 1 velocity)"
+                );
+            }
+            let back = AnyPlant::from_words(plant.name(), &words).unwrap();
+            assert_eq!(back, plant, "{} setup {with_setup}", plant.name());
+        }
+    }
+    // A bad standard deviation in the block is refused by name.
+    let mut words = AnyPlant::Fopdt(fopdt).to_words().to_vec();
+    words[6] = (-1.0_f32).to_bits();
+    assert_eq!(
+        AnyPlant::from_words("fopdt", &words).unwrap_err().name(),
+        "noise.linear_std"
+    );
+}

@@ -142,6 +142,7 @@ pub struct CompareRow {
 /// The objective cannot be built (e.g. `--robust` on a preset without variants).
 pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
     let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+    let intervals = plants::intervals(args.plant, args.plant_config.as_deref())?;
     let scalar = ScalarKind::F32;
     let reporter = ClosedLoop::new(plant, scalar);
     let budget = usize::try_from(args.budget).unwrap_or(usize::MAX);
@@ -165,7 +166,9 @@ pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
         };
         for seed in 1..=args.seeds {
             let started = Instant::now();
-            let mut objective = args.objective.build(&plant, scalar)?;
+            let mut objective = args
+                .objective
+                .build_with(&plant, scalar, intervals.as_ref())?;
             let settings = RunSettings {
                 experiment: 3,
                 generations: usize::MAX,

@@ -196,6 +196,7 @@ pub fn command_with(
         }
     }
     let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+    let intervals = plants::intervals(args.plant, args.plant_config.as_deref())?;
     let own_routes = args.routes.as_deref().map(Routes::load).transpose()?;
     if let Some(routes) = &own_routes {
         crate::routes::install(routes.clone());
@@ -314,7 +315,8 @@ pub fn command_with(
                     args.carry_over,
                 ))
             } else {
-                args.objective.build(&plant, args.scalar)?
+                args.objective
+                    .build_with(&plant, args.scalar, intervals.as_ref())?
             };
             (stop, own.as_mut())
         }

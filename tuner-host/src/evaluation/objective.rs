@@ -8,11 +8,14 @@
 //! test routes from rest with the nominal plant (see [`crate::run::run_with`]).
 
 use super::fitness::{self, Evaluator, Objective, ScalarKind, Start, UNFIT};
+use super::plants::{HalfWidths, Intervals};
 use crate::failure::Failure;
 use crate::genome::{Fitness, Genome};
 use pid_nostd::DualPidConfig;
+use plant_model::noise::SplitMix64;
 use plant_model::{AnyPlant, ChannelMetrics, DynamicRouteConfig, Husky, Route, SensorNoise};
 use plant_model::{ConditionBounds, Conditions, EpisodeReport};
+use plant_model::{Fopdt, FopdtParams, Sopdt, SopdtParams};
 use rayon::prelude::*;
 
 /// Seeds of the training variants are `TRAIN_VARIANT_SEED + i`, those of the unseen
@@ -81,7 +84,9 @@ pub struct ObjectiveArgs {
     #[arg(long, value_enum, default_value_t = FitnessKind::Ae)]
     pub fitness: FitnessKind,
     /// Train on K seeded Husky variants (payload 0–75 kg, concrete/gravel/grass, battery
-    /// 22–29 V, sensor noise), the same K for every individual; 0: the nominal plant.
+    /// 22–29 V, sensor noise), or for an identified `fopdt`/`sopdt` on K draws within the
+    /// ±2σ intervals of its `--plant-config` (`[interval]`), the same K for every
+    /// individual; 0: the nominal plant.
     #[arg(long, value_name = "K", default_value_t = 0,
           value_parser = clap::value_parser!(u32).range(0..=1000))]
     pub robust: u32,
@@ -127,6 +132,20 @@ impl ObjectiveArgs {
         plant: &AnyPlant,
         scalar: ScalarKind,
     ) -> Result<Box<dyn Objective + Send>, Failure> {
+        self.build_with(plant, scalar, None)
+    }
+
+    /// As [`ObjectiveArgs::build`], `--robust` drawing an identified `fopdt`/`sopdt`
+    /// plant's variants within `intervals` (its `--plant-config`'s `[interval]`).
+    ///
+    /// # Errors
+    /// `--robust` on a preset without variants (usage error).
+    pub fn build_with(
+        &self,
+        plant: &AnyPlant,
+        scalar: ScalarKind,
+        intervals: Option<&Intervals>,
+    ) -> Result<Box<dyn Objective + Send>, Failure> {
         if self.is_paper() {
             return Ok(Box::new(Evaluator::new(
                 *plant,
@@ -142,6 +161,7 @@ impl ObjectiveArgs {
             self.fitness,
             self.robust as usize,
             self.robust_worst,
+            intervals,
         )
         .map_err(Failure::usage)?;
         Ok(Box::new(scenarios))
@@ -198,6 +218,96 @@ pub fn variant(nominal: &AnyPlant, seed: u64) -> Option<AnyPlant> {
     Husky::new(params).ok().map(AnyPlant::Husky)
 }
 
+/// The identified `fopdt`/`sopdt` plant `nominal` with each parameter drawn uniformly
+/// within its ±2σ interval (`intervals`, the half widths) from `seed`: time constants
+/// kept above a tenth of the nominal's, the dead time within the preset's 0 to 63
+/// samples; the measurement noise (if any) restarted from `seed`. `None` for another
+/// preset or a draw the preset refuses.
+pub fn variant_within(nominal: &AnyPlant, seed: u64, intervals: &Intervals) -> Option<AnyPlant> {
+    let mut rng = SplitMix64::new(seed);
+    let mut draw = |x: f32, half: f32, lo: f32, hi: f32| {
+        (x + half * (2.0 * rng.next_f32() - 1.0)).clamp(lo, hi)
+    };
+    const MAX_DEAD_TIME_S: f32 = 63.0 * 0.02;
+    let reseed = |n: SensorNoise| SensorNoise::new(n.linear_std, n.angular_std, seed);
+    match nominal {
+        AnyPlant::Fopdt(p) => {
+            let params = p.params();
+            let mut one = |c: FopdtParams, h: &HalfWidths| FopdtParams {
+                gain: draw(c.gain, h.gain, f32::MIN, f32::MAX),
+                time_constant_s: draw(
+                    c.time_constant_s,
+                    h.time_constant_s,
+                    0.1 * c.time_constant_s,
+                    f32::MAX,
+                ),
+                dead_time_s: draw(c.dead_time_s, h.dead_time_s, 0.0, MAX_DEAD_TIME_S),
+            };
+            let (l, a) = (
+                one(params.linear, &intervals.linear),
+                one(params.angular, &intervals.angular),
+            );
+            Fopdt::new(l, a)
+                .and_then(|v| v.with_noise(reseed(p.noise())))
+                .and_then(|v| v.with_controller(*p.controller_setup()))
+                .ok()
+                .map(AnyPlant::Fopdt)
+        }
+        AnyPlant::Sopdt(p) => {
+            let params = p.params();
+            let mut one = |c: SopdtParams, h: &HalfWidths| SopdtParams {
+                gain: draw(c.gain, h.gain, f32::MIN, f32::MAX),
+                time_constant_s: draw(
+                    c.time_constant_s,
+                    h.time_constant_s,
+                    0.1 * c.time_constant_s,
+                    f32::MAX,
+                ),
+                time_constant2_s: draw(c.time_constant2_s, h.time_constant2_s, 0.0, f32::MAX),
+                dead_time_s: draw(c.dead_time_s, h.dead_time_s, 0.0, MAX_DEAD_TIME_S),
+            };
+            let (l, a) = (
+                one(params.linear, &intervals.linear),
+                one(params.angular, &intervals.angular),
+            );
+            Sopdt::new(l, a)
+                .and_then(|v| v.with_noise(reseed(p.noise())))
+                .and_then(|v| v.with_controller(*p.controller_setup()))
+                .ok()
+                .map(AnyPlant::Sopdt)
+        }
+        AnyPlant::Husky(_) | AnyPlant::MorseLike(_) => None,
+    }
+}
+
+/// The `robust` training variants of `nominal` (seeds `TRAIN_VARIANT_SEED..`): the
+/// Husky's operating conditions, or an identified `fopdt`/`sopdt` plant drawn within
+/// `intervals`.
+fn variants(
+    nominal: &AnyPlant,
+    robust: usize,
+    intervals: Option<&Intervals>,
+) -> Result<Vec<AnyPlant>, String> {
+    let seeds = (0..robust as u64).map(|i| TRAIN_VARIANT_SEED + i);
+    match (nominal, intervals) {
+        (AnyPlant::Fopdt(_) | AnyPlant::Sopdt(_), Some(intervals)) => seeds
+            .map(|seed| variant_within(nominal, seed, intervals))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| {
+                "--robust: a draw within the --plant-config's [interval] is not a valid plant"
+                    .to_string()
+            }),
+        (AnyPlant::Fopdt(_) | AnyPlant::Sopdt(_), None) => Err(format!(
+            "--robust: a {} plant has variants only within the ±2σ intervals of an identified one: give --plant-config a file with an [interval] table (identify writes one)",
+            nominal.name()
+        )),
+        _ => seeds
+            .map(|seed| variant(nominal, seed))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| format!("--robust: the {} preset has no plant variants", nominal.name())),
+    }
+}
+
 /// A training objective: every genome on every plant × route, one score per channel.
 #[derive(Clone, Debug)]
 pub struct Scenarios {
@@ -223,19 +333,12 @@ impl Scenarios {
         kind: FitnessKind,
         robust: usize,
         worst_case: bool,
+        intervals: Option<&Intervals>,
     ) -> Result<Self, String> {
         let plants = if robust == 0 {
             vec![nominal]
         } else {
-            (0..robust as u64)
-                .map(|i| variant(&nominal, TRAIN_VARIANT_SEED + i))
-                .collect::<Option<Vec<_>>>()
-                .ok_or_else(|| {
-                    format!(
-                        "--robust: the {} preset has no plant variants",
-                        nominal.name()
-                    )
-                })?
+            variants(&nominal, robust, intervals)?
         };
         Ok(Self {
             nominal,

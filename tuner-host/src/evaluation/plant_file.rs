@@ -53,6 +53,22 @@ const NOISE: &[Key] = &[
     ),
 ];
 
+/// The noise keys of `fopdt` and `sopdt`, whose output is whatever the robot measures.
+const NOISE_LINEAR: &[Key] = &[
+    (
+        "linear_std",
+        "Standard deviation of the noise on the linear channel's measurement, its unit (m/s for a velocity; >= 0; 0 is off).",
+    ),
+    (
+        "angular_std",
+        "Standard deviation of the noise on the angular channel's measurement, its unit (rad/s for a yaw rate; >= 0; 0 is off).",
+    ),
+    (
+        "seed",
+        "Seed of the noise stream (integer); every episode restarts the stream from it.",
+    ),
+];
+
 const FOPDT: &[Key] = &[
     ("gain", "Static gain K, output unit per command unit (finite; may be negative or 0). Textbook default."),
     ("time_constant_s", "Time constant, s (> 0). Textbook default."),
@@ -170,7 +186,7 @@ pub fn default_toml(preset: PlantName) -> Result<String, String> {
                     "two lags plus dead time",
                 )
             };
-            write_keys(&mut out, &table, &[], &["linear", "angular"])?;
+            write_keys(&mut out, &table, &[], &["linear", "angular", "noise"])?;
             for (channel, what) in [
                 ("linear", "command to linear velocity"),
                 ("angular", "command to angular velocity"),
@@ -181,6 +197,8 @@ pub fn default_toml(preset: PlantName) -> Result<String, String> {
                 );
                 write_keys(&mut out, &sub_table(&table, channel)?, keys, &[])?;
             }
+            out.push_str("# Additive white Gaussian noise on the measurement, in its units (off by default;\n# `identify` writes the residual's).\n[noise]\n");
+            write_keys(&mut out, &sub_table(&table, "noise")?, NOISE_LINEAR, &[])?;
         }
     }
     let setup = plant_model::ControllerSetup::preset(name)

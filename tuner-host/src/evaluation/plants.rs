@@ -2,8 +2,8 @@
 
 use crate::failure::Failure;
 use plant_model::{
-    AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, Sopdt,
-    SopdtParams,
+    AnyPlant, Fopdt, FopdtParams, Husky, HuskyParams, MorseLike, MorseLikeParams, SensorNoise,
+    Sopdt, SopdtParams,
 };
 use std::path::Path;
 
@@ -45,20 +45,102 @@ impl PlantName {
     }
 }
 
-/// `--plant-config` for `fopdt`: one table per channel.
+/// `--plant-config` for `fopdt`: one table per channel, the measurement noise, and the
+/// ±2σ intervals `identify` writes (`--robust` samples within them).
 #[derive(Debug, Default, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub(super) struct FopdtConfig {
     linear: FopdtParams,
     angular: FopdtParams,
+    noise: SensorNoise,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    interval: Option<Intervals>,
 }
 
-/// `--plant-config` for `sopdt`: one table per channel.
+/// `--plant-config` for `sopdt`: as [`FopdtConfig`].
 #[derive(Debug, Default, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub(super) struct SopdtConfig {
     linear: SopdtParams,
     angular: SopdtParams,
+    noise: SensorNoise,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    interval: Option<Intervals>,
+}
+
+/// The `[interval]` table of an identified `fopdt`/`sopdt` plant: per channel the half
+/// widths of the ±2σ intervals of its parameters (`identify` writes them; `--robust N`
+/// draws N plants uniformly within them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Intervals {
+    /// The linear channel's half widths.
+    pub linear: HalfWidths,
+    /// The angular channel's half widths.
+    pub angular: HalfWidths,
+}
+
+/// Half widths (2σ) of one channel's parameters, in the parameters' units (0: known
+/// exactly). `time_constant2_s` is `sopdt`'s second lag, 0 for `fopdt`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HalfWidths {
+    /// Of the gain, output unit per command unit.
+    pub gain: f32,
+    /// Of the time constant, s.
+    pub time_constant_s: f32,
+    /// Of the second time constant, s (`sopdt` only).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub time_constant2_s: f32,
+    /// Of the dead time, s.
+    pub dead_time_s: f32,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_zero(v: &f32) -> bool {
+    *v == 0.0
+}
+
+impl Intervals {
+    fn validate(&self) -> Result<(), String> {
+        for (channel, h) in [("linear", self.linear), ("angular", self.angular)] {
+            for (key, v) in [
+                ("gain", h.gain),
+                ("time_constant_s", h.time_constant_s),
+                ("time_constant2_s", h.time_constant2_s),
+                ("dead_time_s", h.dead_time_s),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(format!(
+                        "interval.{channel}.{key} = {v}: a half width must be finite and >= 0"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The `[interval]` table of a `fopdt`/`sopdt` `--plant-config` file, if it has one
+/// (`None` for the other presets and without a file).
+///
+/// # Errors
+/// The file cannot be read or parsed, or a half width is negative or not finite.
+pub fn intervals(name: PlantName, config: Option<&Path>) -> Result<Option<Intervals>, Failure> {
+    let Some(path) = config else {
+        return Ok(None);
+    };
+    let (text, _) = read_text(path)?;
+    let found = match name {
+        PlantName::Fopdt => read_toml::<FopdtConfig>(path, &text, name)?.interval,
+        PlantName::Sopdt => read_toml::<SopdtConfig>(path, &text, name)?.interval,
+        PlantName::Husky | PlantName::MorseLike => None,
+    };
+    if let Some(i) = &found {
+        i.validate()
+            .map_err(|e| Failure::new(format!("--plant-config {}: {e}", path.display())))?;
+    }
+    Ok(found)
 }
 
 /// How the first line of a `PLANT.toml` written by `identify` starts and ends around its
@@ -177,14 +259,16 @@ pub fn load(name: PlantName, config: Option<&Path>) -> Result<AnyPlant, Failure>
                 Some((p, (t, _))) => read_toml(p, t, name)?,
                 None => FopdtConfig::default(),
             };
-            AnyPlant::Fopdt(Fopdt::new(params.linear, params.angular).map_err(bad)?)
+            let plant = Fopdt::new(params.linear, params.angular).map_err(bad)?;
+            AnyPlant::Fopdt(plant.with_noise(params.noise).map_err(bad)?)
         }
         PlantName::Sopdt => {
             let params: SopdtConfig = match file {
                 Some((p, (t, _))) => read_toml(p, t, name)?,
                 None => SopdtConfig::default(),
             };
-            AnyPlant::Sopdt(Sopdt::new(params.linear, params.angular).map_err(bad)?)
+            let plant = Sopdt::new(params.linear, params.angular).map_err(bad)?;
+            AnyPlant::Sopdt(plant.with_noise(params.noise).map_err(bad)?)
         }
     };
     let Some((path, (_, controller))) = file else {

@@ -36,6 +36,24 @@ pub fn noise_level(fit: &ChannelFit, segments: &[Series]) -> f64 {
         .max(f64::MIN_POSITIVE)
 }
 
+/// The measurement noise `identify` writes to the `PLANT.toml` (`[noise]`): as
+/// [`noise_level`] but 0 under the floor (a noise-free log gives a noise-free plant,
+/// not one whose "noise" is the fit's rounding).
+pub fn measurement_noise(fit: &ChannelFit, segments: &[Series]) -> f64 {
+    let largest = segments
+        .iter()
+        .flat_map(|s| &s.y)
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let noise = fit
+        .noise_std
+        .min(white_noise_std(segments).unwrap_or(f64::INFINITY));
+    if noise.is_finite() && noise > NOISE_FLOOR * largest {
+        noise
+    } else {
+        0.0
+    }
+}
+
 /// The std of white measurement noise from the measurement alone: the second difference
 /// `y_k − 2y_{k−1} + y_{k−2}` of white noise has variance 6σ², a smooth response's is
 /// near 0, and the median absolute deviation (×1.4826 for a normal) ignores the few kinks

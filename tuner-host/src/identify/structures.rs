@@ -8,7 +8,7 @@ use super::{
     IdentifyError, ModelKind,
 };
 use pid_nostd::Twist;
-use plant_model::{AnyPlant, Fopdt, FopdtParams, HuskyParams, Sopdt, SopdtParams};
+use plant_model::{AnyPlant, Fopdt, FopdtParams, HuskyParams, SensorNoise, Sopdt, SopdtParams};
 use std::fmt::Write as _;
 
 /// What one model structure's fit gives [`identify_with`].
@@ -97,16 +97,35 @@ pub(super) fn linear(
     };
     let fit = Twist::new(fits.linear.model, fits.angular.model);
     let std = Twist::new(fits.linear.std, fits.angular.std);
+    let noise_std = Twist::new(fits.linear.noise_std, fits.angular.noise_std);
+    let written = Twist::new(
+        gates::measurement_noise(&fits.linear, &segments.linear),
+        gates::measurement_noise(&fits.angular, &segments.angular),
+    );
+    let noise = SensorNoise::new(written.linear as f32, written.angular as f32, 0);
     let (plant, toml) = if second {
         let p = Twist::new(sopdt_params(&fit.linear), sopdt_params(&fit.angular));
-        let plant = Sopdt::new(p.linear, p.angular).map_err(refused)?;
+        let plant = Sopdt::new(p.linear, p.angular)
+            .and_then(|p| p.with_noise(noise))
+            .map_err(refused)?;
         (AnyPlant::Sopdt(plant), pair_toml(&p)?)
     } else {
         let p = Twist::new(fopdt_params(&fit.linear), fopdt_params(&fit.angular));
-        let plant = Fopdt::new(p.linear, p.angular).map_err(refused)?;
+        let plant = Fopdt::new(p.linear, p.angular)
+            .and_then(|p| p.with_noise(noise))
+            .map_err(refused)?;
         (AnyPlant::Fopdt(plant), pair_toml(&p)?)
     };
-    let noise_std = Twist::new(fits.linear.noise_std, fits.angular.noise_std);
+    let toml = format!("{toml}{}", noise_toml(&noise));
+    let toml = match interval_toml(&std, second) {
+        Some(table) => format!("{toml}{table}"),
+        None => {
+            warnings.push(
+                "the covariance of a parameter is singular: no [interval] written, so --robust cannot sample this plant".to_string(),
+            );
+            toml
+        }
+    };
     Ok(Found {
         plant,
         channels: Some(fit),
@@ -225,6 +244,46 @@ fn interval_comment(
         );
     }
     out
+}
+
+/// The `[noise]` table: the measurement noise per channel, in the measurement's units.
+fn noise_toml(noise: &SensorNoise) -> String {
+    format!(
+        "\n# Measurement noise from the residual (std, the measured columns' units: m/s and\n\
+         # rad/s for velocities); the tuner adds it to the simulated measurement.\n\
+         [noise]\nlinear_std = {}\nangular_std = {}\nseed = 0\n",
+        short(f64::from(noise.linear_std)),
+        short(f64::from(noise.angular_std))
+    )
+}
+
+/// The `[interval]` tables (half widths of the ±2σ intervals, which `tune --robust N`
+/// samples within), or `None` when a std is not finite.
+fn interval_toml(std: &Twist<LinearModel>, second: bool) -> Option<String> {
+    let mut out = String::from(
+        "\n# Half widths of the ±2σ intervals above; `tune --robust N` draws N plants within them.\n",
+    );
+    for (name, s) in [("linear", &std.linear), ("angular", &std.angular)] {
+        let mut keys = vec![("gain", s.gain), ("time_constant_s", s.time_constant_s)];
+        if second {
+            keys.push(("time_constant2_s", s.time_constant2_s));
+        }
+        keys.push(("dead_time_s", s.dead_time_samples * SAMPLE_TIME_S));
+        let _ = writeln!(out, "[interval.{name}]");
+        for (key, v) in keys {
+            let half = 2.0 * v;
+            if !half.is_finite() {
+                return None;
+            }
+            let _ = writeln!(out, "{key} = {}", short(half.abs()));
+        }
+    }
+    Some(out)
+}
+
+/// `v` in the shortest form that reads back as the same `f32`, always with a point.
+fn short(v: f64) -> String {
+    format!("{:?}", v as f32)
 }
 
 fn fopdt_params(m: &LinearModel) -> FopdtParams {

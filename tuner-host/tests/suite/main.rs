@@ -29,6 +29,7 @@ mod identify_controller;
 mod identify_emit;
 mod identify_for_control;
 mod identify_husky;
+mod identify_noise;
 mod identify_recovery;
 mod identify_table;
 mod lanes_isa;

@@ -180,7 +180,7 @@ fn write_plant_params(out: &mut String, file: &GainsFile) {
     );
     let _ = writeln!(out, "{PLANT_PARAMS_OPEN}");
     for (i, &word) in file.plant_params.iter().enumerate() {
-        let name = plant_model::AnyPlant::word_name(&file.plant, i);
+        let name = plant_model::AnyPlant::word_name_in(&file.plant, file.plant_params.len(), i);
         let _ = writeln!(out, "    {word:#010x}, // {}", word_comment(name, word));
     }
     let _ = writeln!(out, "];");
