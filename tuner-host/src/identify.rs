@@ -5,12 +5,15 @@
 //!   messages in [`messages`]) and put on the grid by [`resample`];
 //! - [`linear_model`], [`linear_fit`]: the `fopdt`/`sopdt` channel models, ARX start and
 //!   output-error refinement; [`husky_fit`]: the `husky` grey box;
+//! - [`closed_loop`]: `--closed-loop`'s first stage (setpoint to command);
 //! - [`solve`]: Levenberg–Marquardt, Nelder–Mead and a small linear solve;
 //! - [`timeline`]: the log at its own times, cut at its gaps; [`gates`]: the refusals and
 //!   warnings; [`controller_section`]: the `[controller]` section written;
+//!   [`routes_out`]: the routes file `--routes-out` writes;
 //! - this module: [`identify`], the held-out `fit_percent`, the printed lines and the
 //!   `PLANT.toml` text.
 
+pub mod closed_loop;
 pub mod controller_section;
 pub mod csv_log;
 pub mod gates;
@@ -21,6 +24,7 @@ pub mod log;
 pub mod mcap_log;
 pub mod messages;
 pub mod resample;
+pub mod routes_out;
 pub mod solve;
 mod structures;
 pub mod timeline;

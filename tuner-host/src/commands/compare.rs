@@ -141,8 +141,7 @@ pub struct CompareRow {
 /// # Errors
 /// The objective cannot be built (e.g. `--robust` on a preset without variants).
 pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
-    let plant = plants::load(args.plant, args.plant_config.as_deref())?;
-    let intervals = plants::intervals(args.plant, args.plant_config.as_deref())?;
+    let (plant, intervals) = plants::load_with_intervals(args.plant, args.plant_config.as_deref())?;
     let scalar = ScalarKind::F32;
     let reporter = ClosedLoop::new(plant, scalar);
     let budget = usize::try_from(args.budget).unwrap_or(usize::MAX);

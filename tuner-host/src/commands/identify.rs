@@ -8,7 +8,7 @@ use crate::evaluation::plants::{PRESET_LINE_END, PRESET_LINE_START};
 use crate::failure::{print_stdout, Failure};
 use crate::identify::controller_section::{controller_section, CommandForm};
 use crate::identify::csv_log::{CsvOptions, TimeUnit};
-use crate::identify::log::{is_bag, Log, Topics};
+use crate::identify::log::{is_bag, Log, Stamps, Topics};
 use crate::identify::{self, ModelKind};
 use crate::outputs::atomic::{
     create_dir, probe_output_dir, probe_writable_file, write_text, Durability,
@@ -66,6 +66,21 @@ pub struct IdentifyArgs {
     /// Bag topic of the measurements (`nav_msgs/msg/Odometry`).
     #[arg(long, value_name = "TOPIC", default_value = "/odom")]
     pub odometry_topic: String,
+    /// A bag message's time: `receive`, the bag's log time (SPEC §7; an unstamped `Twist`
+    /// has no other), or `header`, its `header.stamp` (both topics must carry one:
+    /// `TwistStamped` commands), which a late or jittery link does not shift.
+    #[arg(long, value_enum, value_name = "WHEN", default_value_t = Stamps::Receive)]
+    pub stamps: Stamps,
+    /// Also write a routes file (`--routes`, docs/routes.md) spanning the speeds the log
+    /// shows: train at the 5th then the 95th percentile of each measurement, test at
+    /// one third then five sixths of that span.
+    #[arg(long, value_name = "FILE.toml")]
+    pub routes_out: Option<PathBuf>,
+    /// The log was taken under a controller: identify by the two-stage method from its
+    /// `setpoint_linear` and `setpoint_angular` columns (a CSV's; ignored without this
+    /// flag), without the bias an input disturbance puts in an open-loop fit.
+    #[arg(long)]
+    pub closed_loop: bool,
 }
 
 /// Runs `identify`.
@@ -79,36 +94,12 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
             args.validation
         )));
     }
-    let form = match (args.command, is_bag(&args.log)) {
-        (Some(form), _) => form,
-        (None, true) => CommandForm::Velocity,
-        (None, false) => {
-            return Err(Failure::usage(format!(
-                "--log {}: a CSV log needs --command effort|velocity (is its command column motor effort, or a velocity command in m/s and rad/s?)",
-                identify::one_line(args.log.display().to_string())
-            )))
-        }
-    };
+    let form = command_form(args)?;
     probe_out(&args.out)?;
-    let figure = args
-        .out
-        .parent()
-        .map_or_else(|| PathBuf::from("identify.svg"), |d| d.join("identify.svg"));
-    let topics = Topics {
-        command: args.command_topic.clone(),
-        odometry: args.odometry_topic.clone(),
-    };
-    let csv = CsvOptions {
-        columns: args
-            .columns
-            .as_deref()
-            .map(CsvOptions::parse_columns)
-            .transpose()
-            .map_err(Failure::usage)?
-            .unwrap_or_default(),
-        time_unit: args.time_unit,
-    };
-    let log = Log::read_with(&args.log, &topics, &csv).map_err(Failure::new)?;
+    if let Some(routes) = &args.routes_out {
+        probe_writable_file(routes).map_err(|e| Failure::usage(format!("--routes-out {e}")))?;
+    }
+    let log = read_log(args)?;
     let options = identify::Options {
         model: args.model,
         validation: args.validation,
@@ -137,6 +128,65 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
     for warning in &id.warnings {
         eprintln!("warning: {warning}");
     }
+    write_outputs(args, &id, &log, form, svg.as_deref())?;
+    print_stdout(&format!(
+        "{}plant={} config={}\n{}",
+        identify::lines(&id),
+        id.model.name(),
+        args.out.display(),
+        identify::details(&id)
+    ))?;
+    Ok(0)
+}
+
+/// What the log's command is: `--command`, or `velocity` for a bag's `cmd_vel`.
+fn command_form(args: &IdentifyArgs) -> Result<CommandForm, Failure> {
+    match (args.command, is_bag(&args.log)) {
+        (Some(form), _) => Ok(form),
+        (None, true) => Ok(CommandForm::Velocity),
+        (None, false) => Err(Failure::usage(format!(
+            "--log {}: a CSV log needs --command effort|velocity (is its command column motor effort, or a velocity command in m/s and rad/s?)",
+            identify::one_line(args.log.display().to_string())
+        ))),
+    }
+}
+
+/// The log, with the bag's topics and stamps or the CSV's columns and time unit.
+fn read_log(args: &IdentifyArgs) -> Result<Log, Failure> {
+    let topics = Topics {
+        command: args.command_topic.clone(),
+        odometry: args.odometry_topic.clone(),
+        stamps: args.stamps,
+    };
+    let csv = CsvOptions {
+        columns: args
+            .columns
+            .as_deref()
+            .map(CsvOptions::parse_columns)
+            .transpose()
+            .map_err(Failure::usage)?
+            .unwrap_or_default(),
+        time_unit: args.time_unit,
+        closed_loop: args.closed_loop,
+    };
+    if args.closed_loop && is_bag(&args.log) {
+        return Err(Failure::usage(format!(
+            "--log {}: --closed-loop reads a CSV's setpoint columns; a bag's setpoint topic is not read yet (export the bag to CSV with the setpoints)",
+            identify::one_line(args.log.display().to_string())
+        )));
+    }
+    Log::read_with(&args.log, &topics, &csv).map_err(Failure::new)
+}
+
+/// Writes the `PLANT.toml` (with the preset line and the `[controller]` section) and the
+/// figure beside it.
+fn write_outputs(
+    args: &IdentifyArgs,
+    id: &identify::Identification,
+    log: &Log,
+    form: CommandForm,
+    svg: Option<&str>,
+) -> Result<(), Failure> {
     // The file says which preset it belongs to: its keys alone do not (an empty table is
     // every preset's defaults), and another preset refuses them only by an unknown key.
     // `--plant-config` reads the preset back from the first line (plants::read_toml).
@@ -156,21 +206,23 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         &format!(
             "{header}{}{}",
             id.toml,
-            controller_section(form, actuator_range(args.model, &log))
+            controller_section(form, actuator_range(args.model, log))
         ),
     )
     .map_err(Failure::new)?;
     if let Some(svg) = svg {
-        write_text(&figure, Durability::Synced, &svg).map_err(Failure::new)?;
+        let figure = args
+            .out
+            .parent()
+            .map_or_else(|| PathBuf::from("identify.svg"), |d| d.join("identify.svg"));
+        write_text(&figure, Durability::Synced, svg).map_err(Failure::new)?;
     }
-    print_stdout(&format!(
-        "{}plant={} config={}\n{}",
-        identify::lines(&id),
-        id.model.name(),
-        args.out.display(),
-        identify::details(&id)
-    ))?;
-    Ok(0)
+    if let Some(routes) = &args.routes_out {
+        let source = identify::one_line(args.log.display().to_string());
+        let text = identify::routes_out::routes_toml(log, &source);
+        write_text(routes, Durability::Synced, &text).map_err(Failure::new)?;
+    }
+    Ok(())
 }
 
 /// The folder of `out` when it does not exist yet: made once the fit has succeeded, as

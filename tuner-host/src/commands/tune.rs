@@ -195,8 +195,7 @@ pub fn command_with(
             )));
         }
     }
-    let plant = plants::load(args.plant, args.plant_config.as_deref())?;
-    let intervals = plants::intervals(args.plant, args.plant_config.as_deref())?;
+    let (plant, intervals) = plants::load_with_intervals(args.plant, args.plant_config.as_deref())?;
     let own_routes = args.routes.as_deref().map(Routes::load).transpose()?;
     if let Some(routes) = &own_routes {
         crate::routes::install(routes.clone());

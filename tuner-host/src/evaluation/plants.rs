@@ -121,6 +121,18 @@ impl Intervals {
     }
 }
 
+/// [`load`] and [`intervals`] together: the plant and the half widths `--robust` draws
+/// its variants within.
+///
+/// # Errors
+/// As [`load`] and [`intervals`].
+pub fn load_with_intervals(
+    name: PlantName,
+    config: Option<&Path>,
+) -> Result<(AnyPlant, Option<Intervals>), Failure> {
+    Ok((load(name, config)?, intervals(name, config)?))
+}
+
 /// The `[interval]` table of a `fopdt`/`sopdt` `--plant-config` file, if it has one
 /// (`None` for the other presets and without a file).
 ///

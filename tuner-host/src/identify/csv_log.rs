@@ -63,6 +63,9 @@ pub struct CsvOptions {
     pub columns: Vec<(String, String)>,
     /// The unit of `t` when its header cell gives none.
     pub time_unit: Option<TimeUnit>,
+    /// `--closed-loop`: read `setpoint_linear` and `setpoint_angular` and replace the
+    /// commands by their fit from the setpoints ([`super::closed_loop`]).
+    pub closed_loop: bool,
 }
 
 impl CsvOptions {
@@ -157,6 +160,8 @@ pub fn read_with(path: &Path, options: &CsvOptions) -> Result<RawLog, IdentifyEr
     }
     let scale =
         time_scale(headers.get(index[0]).unwrap_or(""), options.time_unit).map_err(in_file)?;
+    let setpoint_index = setpoint_columns(&headers, options.closed_loop).map_err(in_file)?;
+    let mut setpoints: Vec<Twist<f64>> = Vec::new();
     let mut raw = RawLog::default();
     let mut previous_t: Option<f64> = None;
     for record in reader.records() {
@@ -185,6 +190,9 @@ pub fn read_with(path: &Path, options: &CsvOptions) -> Result<RawLog, IdentifyEr
             }
         }
         previous_t = Some(t);
+        if let Some(columns) = setpoint_index {
+            setpoints.push(setpoint_row(&record, columns, line).map_err(in_file)?);
+        }
         raw.commands.push(Timed {
             t_s: t,
             value: Twist::new(cl, ca),
@@ -194,7 +202,58 @@ pub fn read_with(path: &Path, options: &CsvOptions) -> Result<RawLog, IdentifyEr
             value: Twist::new(ml, ma),
         });
     }
+    if setpoint_index.is_some() {
+        raw.commands =
+            super::closed_loop::first_stage(&raw.commands, &setpoints).map_err(in_file)?;
+    }
     Ok(raw)
+}
+
+/// The columns of `setpoint_linear` and `setpoint_angular`, with `--closed-loop` (and
+/// `None` without: SPEC §7 ignores them).
+fn setpoint_columns(
+    headers: &csv::StringRecord,
+    closed_loop: bool,
+) -> Result<Option<[usize; 2]>, IdentifyError> {
+    if !closed_loop {
+        return Ok(None);
+    }
+    let mut out = [0_usize; 2];
+    for (slot, name) in out.iter_mut().zip(["setpoint_linear", "setpoint_angular"]) {
+        *slot = headers
+            .iter()
+            .position(|h| h == name || name_and_unit(h).0 == name)
+            .ok_or_else(|| {
+                IdentifyError::new(format!(
+                    "--closed-loop: no column `{name}` (the header has: {})",
+                    headers.iter().collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+    }
+    Ok(Some(out))
+}
+
+fn setpoint_row(
+    record: &csv::StringRecord,
+    columns: [usize; 2],
+    line: u64,
+) -> Result<Twist<f64>, IdentifyError> {
+    let value = |i: usize, name: &str| {
+        let text = record.get(i).unwrap_or("");
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                IdentifyError::new(format!(
+                    "line {line}: `{name}` is {text:?}, not a finite number"
+                ))
+            })
+    };
+    let [linear, angular] = columns;
+    Ok(Twist::new(
+        value(linear, "setpoint_linear")?,
+        value(angular, "setpoint_angular")?,
+    ))
 }
 
 /// Seconds per unit of `t`: its header cell's bracketed unit, else `--time-unit`, else s.
@@ -235,6 +294,7 @@ mod tests {
             columns: CsvOptions::parse_columns("t=time,command_linear=cmd_lin,measured_linear=v")
                 .expect("columns"),
             time_unit: None,
+            closed_loop: false,
         };
         let raw = read_with(&path, &options).expect("reads");
         assert_eq!(raw.commands.len(), 5);

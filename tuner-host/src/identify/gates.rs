@@ -36,6 +36,18 @@ pub fn noise_level(fit: &ChannelFit, segments: &[Series]) -> f64 {
         .max(f64::MIN_POSITIVE)
 }
 
+/// A negative identified gain, refused: the measurement falls when the command rises.
+/// The tuner's gains are positive (its search box and the PID's conventions), so a loop
+/// tuned on it feeds back positively and runs away; the cause is a sign (a motor wired
+/// backwards, a flipped frame, a negated column), which the user fixes, not the tuner.
+pub fn negative_gain(channel: &str, gain: f64) -> Option<String> {
+    (gain < 0.0).then(|| {
+        format!(
+            "channel={channel}: the identified gain is {gain:.4}, negative (the measurement falls when the command rises): positive PID gains on it make a loop that runs away; check the sign of command_{channel} or measured_{channel} (a motor wired backwards, a flipped frame) and negate one"
+        )
+    })
+}
+
 /// The measurement noise `identify` writes to the `PLANT.toml` (`[noise]`): as
 /// [`noise_level`] but 0 under the floor (a noise-free log gives a noise-free plant,
 /// not one whose "noise" is the fit's rounding).

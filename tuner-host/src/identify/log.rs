@@ -40,13 +40,16 @@ pub struct Log {
     pub raw: RawLog,
 }
 
-/// Which topics of a bag carry the commands and the odometry.
+/// Which topics of a bag carry the commands and the odometry, and which time of a
+/// message counts.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Topics {
     /// `geometry_msgs/msg/Twist` or `TwistStamped`.
     pub command: String,
     /// `nav_msgs/msg/Odometry`.
     pub odometry: String,
+    /// The log time (receive, the default) or the messages' `header.stamp`.
+    pub stamps: Stamps,
 }
 
 impl Default for Topics {
@@ -54,8 +57,21 @@ impl Default for Topics {
         Self {
             command: "/cmd_vel".into(),
             odometry: "/odom".into(),
+            stamps: Stamps::Receive,
         }
     }
+}
+
+/// The time a bag's message is taken at (`identify --stamps`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Stamps {
+    /// The bag's log time, when the recorder received it (SPEC §7): every message has
+    /// one, an unstamped `Twist` command too.
+    #[default]
+    Receive,
+    /// The message's `header.stamp`, when the sender took it: both topics must carry a
+    /// header (`TwistStamped` commands, `Odometry`), which receive delays do not shift.
+    Header,
 }
 
 /// What a reader found before resampling: commands and measurements with their times, s.

@@ -2,7 +2,7 @@
 //! `geometry_msgs/msg/Twist` or `TwistStamped`, measurements as `nav_msgs/msg/Odometry`
 //! (`twist.twist.linear.x`, `twist.twist.angular.z`), each at its log time.
 
-use super::log::{RawLog, Topics};
+use super::log::{RawLog, Stamps, Topics};
 use super::messages::{self, type_name, Odometry, Twist, TwistStamped};
 use super::resample::Timed;
 use super::IdentifyError;
@@ -111,10 +111,17 @@ pub fn read(path: &Path, topics: &Topics) -> Result<RawLog, IdentifyError> {
                 return Err(bad_type("CDR-encoded messages"));
             }
             let twist = match schema.as_str() {
-                type_name::TWIST => messages::decode::<Twist>(&message.data),
-                type_name::TWIST_STAMPED => {
-                    messages::decode::<TwistStamped>(&message.data).map(|m| m.twist)
+                type_name::TWIST if topics.stamps == Stamps::Header => {
+                    return Err(in_file(IdentifyError::new(format!(
+                        "--stamps header: the command topic `{topic}` is `{}`, which has no header; record `{}` commands or use --stamps receive",
+                        type_name::TWIST,
+                        type_name::TWIST_STAMPED
+                    ))))
                 }
+                type_name::TWIST => messages::decode::<Twist>(&message.data)
+                    .map(|m| (Some(message.log_time), m)),
+                type_name::TWIST_STAMPED => messages::decode::<TwistStamped>(&message.data)
+                    .map(|m| (stamp_of(topics.stamps, message.log_time, &m.header), m.twist)),
                 _ => {
                     return Err(bad_type(&format!(
                         "`{}` or `{}`",
@@ -124,13 +131,14 @@ pub fn read(path: &Path, topics: &Topics) -> Result<RawLog, IdentifyError> {
                 }
             }
             .map_err(undecodable)?;
-            commands.push((message.log_time, twist));
+            commands.push((checked_stamp(twist.0, topic).map_err(in_file)?, twist.1));
         } else if *topic == topics.odometry {
             if schema != type_name::ODOMETRY || message.channel.message_encoding != "cdr" {
                 return Err(bad_type(&format!("CDR `{}`", type_name::ODOMETRY)));
             }
             let odom = messages::decode::<Odometry>(&message.data).map_err(undecodable)?;
-            measurements.push((message.log_time, odom.twist.twist));
+            let t = stamp_of(topics.stamps, message.log_time, &odom.header);
+            measurements.push((checked_stamp(t, topic).map_err(in_file)?, odom.twist.twist));
         }
     }
     let have = || {
@@ -163,6 +171,25 @@ pub fn read(path: &Path, topics: &Topics) -> Result<RawLog, IdentifyError> {
     Ok(RawLog {
         commands,
         measurements,
+    })
+}
+
+/// The time of a message: its log time, or its `header.stamp` in ns (`None` for a
+/// stamp before 1970, which no clock a robot runs on gives).
+fn stamp_of(stamps: Stamps, log_time: u64, header: &messages::Header) -> Option<u64> {
+    match stamps {
+        Stamps::Receive => Some(log_time),
+        Stamps::Header => u64::try_from(header.stamp.sec)
+            .ok()
+            .map(|s| s * 1_000_000_000 + u64::from(header.stamp.nanosec)),
+    }
+}
+
+fn checked_stamp(t: Option<u64>, topic: &str) -> Result<u64, IdentifyError> {
+    t.ok_or_else(|| {
+        IdentifyError::new(format!(
+            "--stamps header: a message on `{topic}` has a negative header.stamp.sec"
+        ))
     })
 }
 

@@ -63,6 +63,7 @@ pub(super) fn linear(
                 .iter()
                 .map(|b| format!("channel={name}: {b}: the log does not pin it")),
         );
+        refusals.extend(gates::negative_gain(name, fit.model.gain));
         warnings.extend(gates::rest(name, segs, noise));
         warnings.extend(offset_warning(
             name,

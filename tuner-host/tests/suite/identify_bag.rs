@@ -13,7 +13,7 @@ use pid_nostd::Twist;
 use plant_model::{AnyPlant, Fopdt, FopdtParams};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use tuner_host::identify::log::{Log, Topics};
+use tuner_host::identify::log::{Log, Stamps, Topics};
 use tuner_host::identify::messages::{self, type_name, Odometry};
 use tuner_host::identify::{identify, ModelKind};
 
@@ -121,6 +121,7 @@ fn bags_with_each_chunk_compression_identify_the_same_plant() {
     let topics = Topics {
         command: "/robot/cmd_vel".into(),
         odometry: "/robot/odom".into(),
+        ..Topics::default()
     };
     let mut results = Vec::new();
     for (name, compression) in [
@@ -155,6 +156,7 @@ fn a_missing_topic_is_named_with_the_topics_the_bag_has() {
     let topics = Topics {
         command: "/cmd_vel".into(),
         odometry: "/wheel/odom".into(),
+        ..Topics::default()
     };
     let err = Log::read(&fixture(), &topics).unwrap_err().message;
     assert!(
@@ -173,6 +175,7 @@ fn a_missing_topic_is_named_with_the_topics_the_bag_has() {
     let topics = Topics {
         command: "/diagnostics_note".into(),
         odometry: "/odom".into(),
+        ..Topics::default()
     };
     let err = Log::read(&fixture(), &topics).unwrap_err().message;
     assert!(
@@ -193,4 +196,50 @@ fn a_file_that_is_not_mcap_is_refused_in_one_line() {
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let err = Log::read(&path, &Topics::default()).unwrap_err().message;
     assert!(err.contains("broken.mcap") && !err.contains('\n'), "{err}");
+}
+
+/// make_bag.py --late: header stamps when each message was taken, log times later
+/// (commands 1 ms, odometry 30-38 ms): `--stamps header` fits the truth, the log times
+/// add the link's delay to the dead time; a plain `Twist` command has no stamp to use.
+#[test]
+fn header_stamps_undo_a_late_link_and_need_stamped_commands() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/robot_late.mcap");
+    let read = |stamps| {
+        let topics = Topics {
+            stamps,
+            ..Topics::default()
+        };
+        let log = Log::read(&path, &topics).unwrap();
+        fopdt_of(&identify(&log, ModelKind::Fopdt, 0.3).unwrap())
+    };
+    let header = read(Stamps::Header);
+    let receive = read(Stamps::Receive);
+    for (h, r, (gain, tau, theta)) in [
+        (header.linear, receive.linear, (0.9, 0.3, 0.05)),
+        (header.angular, receive.angular, (1.6, 0.2, 0.08)),
+    ] {
+        assert!((h.gain - gain).abs() <= 0.01 * gain, "{h:?}");
+        assert!((h.time_constant_s - tau).abs() <= 0.02 * tau, "{h:?}");
+        assert!((h.dead_time_s - theta).abs() <= 0.001, "{h:?}");
+        // The log times: about 33 ms more (30-38 ms late odometry, 1 ms late commands).
+        let extra = r.dead_time_s - theta;
+        assert!((0.025..0.045).contains(&extra), "{r:?}");
+    }
+    // The bags written here carry `Twist` commands: no header to take a stamp from.
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("twist.mcap");
+    let p = FopdtParams::default();
+    write_bag(&bag, Twist::new(p, p), None);
+    let topics = Topics {
+        command: "/robot/cmd_vel".into(),
+        odometry: "/robot/odom".into(),
+        stamps: Stamps::Header,
+    };
+    let err = Log::read(&bag, &topics).unwrap_err().message;
+    assert!(
+        err.contains("--stamps header")
+            && err.contains("has no header")
+            && err.contains("twist.mcap"),
+        "{err}"
+    );
 }

@@ -121,6 +121,15 @@ fn a_bag_gives_the_spec_lines_a_plant_file_and_a_figure() {
     );
     let svg = std::fs::read_to_string(dir.path().join("identify.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("held out"));
+    // Per channel, under the model over the measurement: the residual and the command.
+    for panel in [
+        "linear: residual, measured − model (m/s)",
+        "angular: residual, measured − model (rad/s)",
+        "linear: command",
+        "angular: command",
+    ] {
+        assert!(svg.contains(panel), "{panel}");
+    }
     // The file is a --plant-config the tuner accepts for the preset.
     let o = tuner(
         &[

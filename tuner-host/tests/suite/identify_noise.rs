@@ -182,3 +182,114 @@ fn robust_variants_lie_within_the_intervals_and_follow_the_seed() {
         .fold((f32::MAX, f32::MIN), |(l, h), &g| (l.min(g), h.max(g)));
     assert!(lo < 0.93 && hi > 1.07, "{lo} {hi}");
 }
+
+/// A robot whose measurement falls when its command rises (a motor wired backwards):
+/// refused by name, nothing written; `--force` writes it with the refusal as a warning.
+#[test]
+fn a_negative_gain_is_refused_with_the_sign_to_check() {
+    let mut truth = TRUTH;
+    truth.angular.gain = -0.8;
+    let mut robot = Robot::new(truth, Twist::new(0.0, 0.0), 6);
+    let commands = continuous::steps(60.0, 6, Twist::new(1.0, 1.0), Twist::new(0.0, 0.0));
+    let rows = continuous::open_loop(
+        &mut robot,
+        &continuous::grid(60.0, 50.0),
+        &commands,
+        0.002,
+        6,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("log.csv"), continuous::csv(&rows)).unwrap();
+    let run = |force: bool| {
+        let mut args = vec![
+            "identify",
+            "--log",
+            "log.csv",
+            "--command",
+            "effort",
+            "--out",
+            "id.toml",
+        ];
+        if force {
+            args.push("--force");
+        }
+        Command::new(env!("CARGO_BIN_EXE_tuner-host"))
+            .args(&args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap()
+    };
+    let o = run(false);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("channel=angular: the identified gain is -0.") && err.contains("negative"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        !err.contains("channel=linear: the identified gain"),
+        "{err}"
+    );
+    assert!(!dir.path().join("id.toml").exists());
+    let o = run(true);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("warning: --force: channel=angular: the identified gain"));
+}
+
+/// `--routes-out`: a routes file spanning the log's speeds, which `--routes` reads.
+#[test]
+fn identify_suggests_routes_the_tuner_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("log.csv"),
+        continuous::csv(&noisy_log(0.005, 8)),
+    )
+    .unwrap();
+    tuner_ok(
+        &[
+            "identify",
+            "--log",
+            "log.csv",
+            "--command",
+            "effort",
+            "--out",
+            "id.toml",
+            "--routes-out",
+            "routes.toml",
+        ],
+        dir.path(),
+    );
+    let text = std::fs::read_to_string(dir.path().join("routes.toml")).unwrap();
+    let routes = tuner_host::routes::Routes::parse(&text).unwrap();
+    // The steps are uniform in ±1 through gains 0.95 and 0.8: the train route's two
+    // levels span most of that, one negative and one positive on each channel.
+    let train = routes.train.segments();
+    assert_eq!(train.len(), 2);
+    for (lo, hi, k) in [
+        (train[0].linear, train[1].linear, TRUTH.linear.gain),
+        (train[0].angular, train[1].angular, TRUTH.angular.gain),
+    ] {
+        assert!(lo < -0.5 * k as f32 && lo > -k as f32, "{text}");
+        assert!(hi > 0.5 * k as f32 && hi < k as f32, "{text}");
+    }
+    let o = tuner_ok(
+        &[
+            "--plant",
+            "fopdt",
+            "--plant-config",
+            "id.toml",
+            "--routes",
+            "routes.toml",
+            "--algorithm",
+            "random",
+            "--budget",
+            "20",
+            "--out",
+            "run",
+        ],
+        dir.path(),
+    );
+    assert!(!o.stdout.is_empty());
+}

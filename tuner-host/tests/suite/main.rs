@@ -24,6 +24,7 @@ mod fuzz_findings;
 mod identify_bad_logs;
 mod identify_bag;
 mod identify_cli;
+mod identify_closed_loop;
 mod identify_consistency;
 mod identify_controller;
 mod identify_emit;

@@ -1,14 +1,15 @@
-//! `identify --plot`: `identify.svg`, measured against simulated velocity on both
-//! channels over the whole log, the held-out part (where `fit_percent` is scored) shaded.
+//! `identify --plot`: `identify.svg`, per channel: measured against simulated velocity
+//! over the whole log, the held-out part (where `fit_percent` is scored) shaded; under it
+//! the residual (measured − model) and the command trace.
 
 use super::axis::{format_value, Scale};
-use super::canvas::palette::{BLUE, SKY_BLUE, VERMILLION};
+use super::canvas::palette::{BLACK, BLUE, BLUISH_GREEN, SKY_BLUE, VERMILLION};
 use super::canvas::{font, legend_strip, render, Key, PlotError, CAPTION_PX, LABEL_PX, TITLE_PX};
 use crate::identify::log::Log;
 use crate::identify::Identification;
 use plotters::prelude::*;
 
-const SIZE: (u32, u32) = (1400, 900);
+const SIZE: (u32, u32) = (1400, 1300);
 const LEGEND_PX: u32 = 40;
 
 /// The figure of `id` on `log`, as SVG text.
@@ -48,8 +49,34 @@ pub fn identify_svg(log: &Log, id: &Identification) -> Result<String, PlotError>
                 id.fit_percent.angular,
             ),
         ];
-        for (area, (name, unit, measured, simulated, fit)) in areas.iter().zip(channels) {
+        let commands = [&log.linear.command, &log.angular.command];
+        for ((area, (name, unit, measured, simulated, fit)), command) in
+            areas.iter().zip(channels).zip(commands)
+        {
             let end = times.last().copied().unwrap_or(1.0).max(1e-3);
+            let height = area.dim_in_pixel().1;
+            let (area, lower) = area.split_vertically(height * 3 / 5);
+            let (residual_area, command_area) = lower.split_vertically(height / 5);
+            let residual: Vec<f64> = measured
+                .iter()
+                .zip(&simulated)
+                .map(|(m, s)| m - s)
+                .collect();
+            trace(
+                &residual_area,
+                &times,
+                &residual,
+                &format!("{name}: residual, measured − model ({unit})"),
+                BLUISH_GREEN,
+            )?;
+            trace(
+                &command_area,
+                &times,
+                command,
+                &format!("{name}: command"),
+                BLACK,
+            )?;
+            let area = &area;
             let y = Scale::fit(measured.iter().chain(&simulated).copied(), false);
             let mut chart = ChartBuilder::on(area)
                 .caption(
@@ -100,4 +127,38 @@ pub fn identify_svg(log: &Log, id: &Identification) -> Result<String, PlotError>
             ],
         )
     })
+}
+
+/// A small panel: `values` over `times`, titled `caption`.
+fn trace<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    times: &[f64],
+    values: &[f64],
+    caption: &str,
+    color: RGBColor,
+) -> Result<(), PlotError>
+where
+    PlotError: From<DrawingAreaErrorKind<DB::ErrorType>>,
+{
+    let end = times.last().copied().unwrap_or(1.0).max(1e-3);
+    let y = Scale::fit(values.iter().copied(), false);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, font(LABEL_PX))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..end, y.axis())?;
+    chart
+        .configure_mesh()
+        .y_label_formatter(&|v| format_value(*v))
+        .x_label_formatter(&|v| format_value(*v))
+        .label_style(font(LABEL_PX))
+        .light_line_style(TRANSPARENT)
+        .y_labels(4)
+        .draw()?;
+    chart.draw_series(LineSeries::new(
+        times.iter().copied().zip(values.iter().copied()),
+        color.stroke_width(1),
+    ))?;
+    Ok(())
 }
