@@ -105,7 +105,11 @@ pub fn command(args: &IdentifyArgs) -> Result<u8, Failure> {
         validation: args.validation,
         min_fit: args.min_fit,
     };
-    let id = identify::identify_with(&log, &options).map_err(Failure::new)?;
+    let mut id = identify::identify_with(&log, &options).map_err(Failure::new)?;
+    if args.closed_loop {
+        // Said by the flag and handled by the two-stage fit.
+        id.warnings.retain(|w| !w.contains("closed loop"));
+    }
     if let Some(first) = id.refusals.first().filter(|_| !args.force) {
         let more = match id.refusals.len() {
             1 => String::new(),

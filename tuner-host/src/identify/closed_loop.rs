@@ -4,7 +4,8 @@
 //!
 //! The two-stage method (Van den Hof & Schrama 1993): the setpoint is the one signal the
 //! disturbance does not reach. Stage 1 fits the setpoint-to-command map of the closed
-//! loop, a finite impulse response of [`TAPS`] samples plus a constant, by least squares;
+//! loop by least squares: a constant, [`TAPS`] direct taps and the setpoint through a bank
+//! of low-pass filters ([`LAGS_S`]), a long memory in few parameters;
 //! its fitted command `û` is the part of the command the setpoint explains. Stage 2 is the
 //! usual output-error fit (`fopdt`/`sopdt`) with `û` as the command: what is left,
 //! `G·S·d` for an input disturbance `d`, does not correlate with `û`, so the fit is
@@ -17,10 +18,18 @@ use super::solve::solve_linear;
 use super::IdentifyError;
 use pid_nostd::Twist;
 
-/// Taps of the setpoint-to-command impulse response: 2 s at 50 Hz, about four time
-/// constants of a tuned loop. More taps fit more of the disturbance into `û` (a bias of
-/// about taps/rows): 150 taps on 120 s missed τ by 5.6 %.
-pub const TAPS: usize = 100;
+/// Direct taps of the setpoint-to-command fit: 0.4 s at 50 Hz (the dead time and the
+/// controller's fast response).
+pub const TAPS: usize = 20;
+
+/// Time constants of the low-pass filters whose outputs (once and twice filtered) carry
+/// the slow tail of the closed loop's response, s: a long memory in few parameters. A
+/// pure impulse response of 150 taps on 120 s fit enough of the disturbance into `û` to
+/// miss τ by 5.6 %; of 100 taps it cut the tail and missed by 8.3 %.
+const LAGS_S: [f64; 6] = [0.1, 0.2, 0.4, 0.8, 1.6, 3.2];
+
+/// The fewest rows `--closed-loop` fits: 12 s at 50 Hz.
+pub const MIN_ROWS: usize = 600;
 
 /// Ridge on the normal equations, relative to their mean diagonal: steps make the lagged
 /// setpoints nearly collinear; the fitted values (all that is used) hardly move.
@@ -30,17 +39,16 @@ const RIDGE: f64 = 1e-6;
 /// setpoint at `commands[k]`'s row).
 ///
 /// # Errors
-/// Fewer rows than 4 × [`TAPS`], or a setpoint that never changes (nothing to fit from).
+/// Fewer than [`MIN_ROWS`] rows, or a setpoint that never changes (nothing to fit from).
 pub fn first_stage(
     commands: &[Timed],
     setpoints: &[Twist<f64>],
 ) -> Result<Vec<Timed>, IdentifyError> {
     let n = commands.len().min(setpoints.len());
-    if n < 4 * TAPS {
+    if n < MIN_ROWS {
         return Err(IdentifyError::new(format!(
-            "--closed-loop: {n} rows; the setpoint-to-command fit needs at least {} ({} s at 50 Hz)",
-            4 * TAPS,
-            4 * TAPS / 50
+            "--closed-loop: {n} rows; the setpoint-to-command fit needs at least {MIN_ROWS} ({} s at 50 Hz)",
+            MIN_ROWS / 50
         )));
     }
     let fit = |name: &str, u: Vec<f64>, r: Vec<f64>| -> Result<Vec<f64>, IdentifyError> {
@@ -76,30 +84,45 @@ pub fn first_stage(
         .collect())
 }
 
-/// The least-squares fit of `u[k] ≈ c + Σ_{i<TAPS} h_i · r[k−i]` (`r` before the log held
-/// at its first value), its fitted values.
-fn fir_fit(u: &[f64], r: &[f64]) -> Option<Vec<f64>> {
-    let p = TAPS + 1;
+/// The regressors of every sample: 1, `r[k−i]` for `i < TAPS` (`r` before the log held
+/// at its first value), then `r` through each of [`LAGS_S`] once and twice (from steady
+/// at the first value).
+fn regressors(r: &[f64]) -> Vec<Vec<f64>> {
     let r0 = r.first().copied().unwrap_or(0.0);
-    let row = |k: usize| -> Vec<f64> {
-        let mut x = Vec::with_capacity(p);
-        x.push(1.0);
-        x.extend((0..TAPS).map(|i| {
-            k.checked_sub(i)
-                .and_then(|j| r.get(j))
-                .copied()
-                .unwrap_or(r0)
-        }));
-        x
-    };
+    let mut filtered: Vec<[f64; 2]> = vec![[r0, r0]; LAGS_S.len()];
+    let alphas: Vec<f64> = LAGS_S.iter().map(|t| (-0.02 / t).exp()).collect();
+    (0..r.len())
+        .map(|k| {
+            let mut x = Vec::with_capacity(1 + TAPS + 2 * LAGS_S.len());
+            x.push(1.0);
+            x.extend((0..TAPS).map(|i| {
+                k.checked_sub(i)
+                    .and_then(|j| r.get(j))
+                    .copied()
+                    .unwrap_or(r0)
+            }));
+            let rk = r.get(k).copied().unwrap_or(r0);
+            for (f, a) in filtered.iter_mut().zip(&alphas) {
+                f[0] = a * f[0] + (1.0 - a) * rk;
+                f[1] = a * f[1] + (1.0 - a) * f[0];
+                x.extend(f.iter());
+            }
+            x
+        })
+        .collect()
+}
+
+/// The least-squares fit of `u` on [`regressors`] of `r`, its fitted values.
+fn fir_fit(u: &[f64], r: &[f64]) -> Option<Vec<f64>> {
+    let rows = regressors(r);
+    let p = 1 + TAPS + 2 * LAGS_S.len();
     let mut a = vec![vec![0.0; p]; p];
     let mut b = vec![0.0; p];
-    for (k, &uk) in u.iter().enumerate() {
-        let x = row(k);
+    for (x, &uk) in rows.iter().zip(u) {
         for (i, xi) in x.iter().enumerate() {
             if let (Some(ai), Some(bi)) = (a.get_mut(i), b.get_mut(i)) {
                 *bi += xi * uk;
-                for (aij, xj) in ai.iter_mut().zip(&x) {
+                for (aij, xj) in ai.iter_mut().zip(x.iter()) {
                     *aij += xi * xj;
                 }
             }
@@ -113,8 +136,8 @@ fn fir_fit(u: &[f64], r: &[f64]) -> Option<Vec<f64>> {
     }
     let h = solve_linear(a, b)?;
     Some(
-        (0..u.len())
-            .map(|k| row(k).iter().zip(&h).map(|(x, h)| x * h).sum())
+        rows.iter()
+            .map(|x| x.iter().zip(&h).map(|(x, h)| x * h).sum())
             .collect(),
     )
 }
