@@ -26,7 +26,7 @@ pub const TAPS: usize = 20;
 /// the slow tail of the closed loop's response, s: a long memory in few parameters. A
 /// pure impulse response of 150 taps on 120 s fit enough of the disturbance into `û` to
 /// miss τ by 5.6 %; of 100 taps it cut the tail and missed by 8.3 %.
-const LAGS_S: [f64; 6] = [0.1, 0.2, 0.4, 0.8, 1.6, 3.2];
+pub const LAGS_S: [f64; 6] = [0.1, 0.2, 0.4, 0.8, 1.6, 3.2];
 
 /// The fewest rows `--closed-loop` fits: 12 s at 50 Hz.
 pub const MIN_ROWS: usize = 600;
