@@ -20,8 +20,6 @@ LIMIT = 80
 # Functions that are over the limit and are being split on another branch. Each entry is
 # "path::function"; the lead empties this list when those branches merge.
 ALLOWED = {
-    # being split on a parallel helper's branch (issue 28, item 6: identify's command)
-    "tuner-host/src/commands/identify.rs::command",
     # being split on a parallel helper's branch (issue 28, item 6: ros2 tune and evaluate)
     "tuner-host/src/commands/ros2/tune.rs::command",
     "tuner-host/src/commands/ros2/evaluate.rs::command",

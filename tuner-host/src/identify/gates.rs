@@ -36,6 +36,36 @@ pub fn noise_level(fit: &ChannelFit, segments: &[Series]) -> f64 {
         .max(f64::MIN_POSITIVE)
 }
 
+/// A negative identified gain, refused: the measurement falls when the command rises.
+/// The tuner's gains are positive (its search box and the PID's conventions), so a loop
+/// tuned on it feeds back positively and runs away; the cause is a sign (a motor wired
+/// backwards, a flipped frame, a negated column), which the user fixes, not the tuner.
+pub fn negative_gain(channel: &str, gain: f64) -> Option<String> {
+    (gain < 0.0).then(|| {
+        format!(
+            "channel={channel}: the identified gain is {gain:.4}, negative (the measurement falls when the command rises): positive PID gains on it make a loop that runs away; check the sign of command_{channel} or measured_{channel} (a motor wired backwards, a flipped frame) and negate one"
+        )
+    })
+}
+
+/// The measurement noise `identify` writes to the `PLANT.toml` (`[noise]`): as
+/// [`noise_level`] but 0 under the floor (a noise-free log gives a noise-free plant,
+/// not one whose "noise" is the fit's rounding).
+pub fn measurement_noise(fit: &ChannelFit, segments: &[Series]) -> f64 {
+    let largest = segments
+        .iter()
+        .flat_map(|s| &s.y)
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let noise = fit
+        .noise_std
+        .min(white_noise_std(segments).unwrap_or(f64::INFINITY));
+    if noise.is_finite() && noise > NOISE_FLOOR * largest {
+        noise
+    } else {
+        0.0
+    }
+}
+
 /// The std of white measurement noise from the measurement alone: the second difference
 /// `y_k − 2y_{k−1} + y_{k−2}` of white noise has variance 6σ², a smooth response's is
 /// near 0, and the median absolute deviation (×1.4826 for a normal) ignores the few kinks

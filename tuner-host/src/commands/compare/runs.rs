@@ -4,6 +4,7 @@
 use super::{anytime, CompareArgs, CompareRow, UNSEEN_VARIANTS};
 use crate::evaluation::objective;
 use crate::evaluation::plants;
+use crate::evaluation::plants::Intervals;
 use crate::evaluation::Objective;
 use crate::evaluation::{ClosedLoop, ScalarKind};
 use crate::failure::Failure;
@@ -20,6 +21,8 @@ use std::time::Instant;
 struct Bench<'a> {
     args: &'a CompareArgs,
     plant: AnyPlant,
+    /// An identified plant's ±2σ intervals (`--robust N` draws within them).
+    intervals: Option<Intervals>,
     scalar: ScalarKind,
     reporter: ClosedLoop,
     budget: usize,
@@ -43,11 +46,12 @@ struct Entrant {
 /// The objective cannot be built (e.g. `--robust` on a preset without variants), or the
 /// plant's frequency response for the margins cannot be computed.
 pub fn compare_runs(args: &CompareArgs) -> Result<Vec<CompareRow>, Failure> {
-    let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+    let (plant, intervals) = plants::load_with_intervals(args.plant, args.plant_config.as_deref())?;
     let scalar = ScalarKind::F32;
     let bench = Bench {
         args,
         plant,
+        intervals,
         scalar,
         reporter: ClosedLoop::new(plant, scalar),
         budget: usize::try_from(args.budget).unwrap_or(usize::MAX),
@@ -87,7 +91,10 @@ impl Bench<'_> {
     fn run(&self, entrant: &Entrant, seed: u64) -> Result<CompareRow, Failure> {
         let started = Instant::now();
         let algorithm = entrant.algorithm;
-        let mut own = self.args.objective.build(&self.plant, self.scalar)?;
+        let mut own =
+            self.args
+                .objective
+                .build_with(&self.plant, self.scalar, self.intervals.as_ref())?;
         // --max-ms: the same objective, its channels above the bound made infeasible.
         let mut bounded;
         let objective: &mut (dyn Objective + Send) = match self.args.max_ms {

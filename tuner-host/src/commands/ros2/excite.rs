@@ -288,6 +288,10 @@ fn identify_args(
         time_unit: None,
         command_topic: topics.cmd.clone(),
         odometry_topic: topics.odom.clone(),
+        // The bag's own log times: the robot's cmd_vel is an unstamped Twist.
+        stamps: crate::identify::log::Stamps::Receive,
+        routes_out: None,
+        closed_loop: false,
     }
 }
 

@@ -18,6 +18,8 @@ pub(super) struct Plan {
     pub options: Options,
     /// The plant model (`--plant`, `--plant-config`).
     pub plant: AnyPlant,
+    /// An identified plant's ±2σ intervals (`--robust N` draws within them).
+    pub intervals: Option<crate::evaluation::plants::Intervals>,
     /// The user's own routes (`--routes`), installed as the train and test routes.
     pub own_routes: Option<Routes>,
     /// The output directory.
@@ -35,7 +37,8 @@ pub(super) struct Plan {
 impl Plan {
     /// Loads, probes and settles what `options` ask for.
     pub fn new(args: &TuneArgs, options: Options, command_line: &str) -> Result<Self, Failure> {
-        let plant = plants::load(args.plant, args.plant_config.as_deref())?;
+        let (plant, intervals) =
+            plants::load_with_intervals(args.plant, args.plant_config.as_deref())?;
         let own_routes = args.routes.as_deref().map(Routes::load).transpose()?;
         if let Some(routes) = &own_routes {
             crate::routes::install(routes.clone());
@@ -70,6 +73,7 @@ impl Plan {
         Ok(Self {
             options,
             plant,
+            intervals,
             own_routes,
             out,
             pool,

@@ -94,7 +94,8 @@ fn own_objective(args: &TuneArgs, plan: &Plan) -> Result<Box<dyn Objective + Sen
             args.carry_over,
         )))
     } else {
-        args.objective.build(&plan.plant, args.scalar)
+        args.objective
+            .build_with(&plan.plant, args.scalar, plan.intervals.as_ref())
     }
 }
 
