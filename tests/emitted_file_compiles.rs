@@ -48,6 +48,17 @@ fn sample_file(scalar: ScalarKind, plant_params: Vec<u32>) -> String {
         notes: vec!["the test route's step 2 is out of reach".into()],
         // A live run's robot lines, the margins and verdict lines, routes of the user's
         // own: comments and one more constant, all of which must build.
+        ae_live_robots: vec![(
+            "/r0".into(),
+            Fitness {
+                linear: 0.025,
+                angular: 0.035,
+            },
+            Fitness {
+                linear: 0.045,
+                angular: 0.055,
+            },
+        )],
         ae_live: Some((
             Fitness {
                 linear: 0.025,

@@ -112,6 +112,7 @@ fn emitted_header_compiles_and_holds_the_exact_floats() {
         warnings: vec!["a warning line, as the verdict writes it".into()],
         notes: Vec::new(),
         ae_live: None,
+        ae_live_robots: Vec::new(),
         robustness: vec!["verdict: ok".into()],
         routes: Vec::new(),
     });

@@ -84,6 +84,23 @@ fn gains_file(u: &mut Unstructured<'_>) -> arbitrary::Result<GainsFile> {
         } else {
             None
         },
+        // Namespaces are ROS names (the tuner refuses others); the AEs anything.
+        ae_live_robots: {
+            let n = u.int_in_range(0..=3)?;
+            let mut robots = Vec::new();
+            for _ in 0..n {
+                let name = u.choose(&["/r0", "/r1", "/a200_0000", "/lab/r2"])?;
+                let mut ae = || -> arbitrary::Result<Fitness> {
+                    Ok(Fitness {
+                        linear: u.arbitrary()?,
+                        angular: u.arbitrary()?,
+                    })
+                };
+                let (train, test) = (ae()?, ae()?);
+                robots.push((name.to_string(), train, test));
+            }
+            robots
+        },
         warnings: u.arbitrary()?,
         notes: u.arbitrary()?,
         // The margins and verdict lines are the tuner's own text, not free input.
@@ -168,6 +185,11 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(back.warnings, one_line(&file.warnings));
     assert_eq!(back.notes, one_line(&file.notes));
     assert_eq!(back.scalar, file.scalar);
+    assert_eq!(back.ae_live_robots.len(), file.ae_live_robots.len());
+    for (b, f) in back.ae_live_robots.iter().zip(&file.ae_live_robots) {
+        assert_eq!(b.0, f.0);
+        assert!(same(b.1.linear, f.1.linear) && same(b.2.angular, f.2.angular));
+    }
     assert!(same(back.ae_train.linear, file.ae_train.linear));
     assert!(same(back.ae_test.angular, file.ae_test.angular));
     let h = file.config.linear.sample_time_s;

@@ -120,6 +120,22 @@ pub fn parse_max_ms(text: &str) -> Result<f32, String> {
     }
 }
 
+/// Each robot's live AE pair of the winner's re-runs (`ros2 tune --fleet`), in the
+/// order given: the robots that ran both routes.
+fn robot_lines(
+    objective: &dyn Objective,
+) -> Vec<(String, crate::genome::Fitness, crate::genome::Fitness)> {
+    let test = objective.rerun_robots(&crate::routes::test());
+    objective
+        .rerun_robots(&crate::routes::train())
+        .into_iter()
+        .filter_map(|(name, train)| {
+            let t = test.iter().find(|(n, _)| *n == name)?.1;
+            Some((name, train, t))
+        })
+        .collect()
+}
+
 /// Runs a tuning run and writes its outputs; the exit code (0, or 130 when interrupted).
 ///
 /// # Errors
@@ -441,6 +457,8 @@ pub fn command_with(
     if let Some(path) = emit {
         let mut file = run_files::gains_file(&settings, args.plant.name(), &result, &verdict);
         file.ae_live = ae_live;
+        // `ros2 tune --fleet`: each robot's AE too (the live lines are the fleet's score).
+        file.ae_live_robots = robot_lines(&*objective);
         // Firmware cannot read TOML: a plant from --plant-config rides along as words
         // (`PLANT_PARAMS`), so `evaluate` and the firmware rebuild the very plant.
         if args.plant_config.is_some() {

@@ -34,6 +34,13 @@ pub trait Objective {
     ) -> Option<Result<Fitness, Rerun>> {
         None
     }
+
+    /// Each robot's AE pair from the last [`Objective::rerun`] on `route`, when the
+    /// winner ran on several (`ros2 tune --fleet`): `(namespace, AE)` in the order the
+    /// robots were given. Empty otherwise.
+    fn rerun_robots(&self, _route: &plant_model::Route) -> Vec<(String, Fitness)> {
+        Vec::new()
+    }
 }
 
 /// Why the winner's re-run on the robot has no AE.

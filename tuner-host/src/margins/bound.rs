@@ -88,4 +88,17 @@ impl Objective for MsBounded<'_> {
     fn complete(&self) -> bool {
         self.inner.complete()
     }
+
+    // A live run's re-runs are the robots', bound or not.
+    fn rerun(
+        &mut self,
+        config: &pid_nostd::DualPidConfig<f32>,
+        route: &plant_model::Route,
+    ) -> Option<Result<Fitness, crate::evaluation::fitness::Rerun>> {
+        self.inner.rerun(config, route)
+    }
+
+    fn rerun_robots(&self, route: &plant_model::Route) -> Vec<(String, Fitness)> {
+        self.inner.rerun_robots(route)
+    }
 }

@@ -127,6 +127,7 @@ mod tests {
             },
             config: DualPidConfig { linear, angular },
             ae_live: None,
+            ae_live_robots: Vec::new(),
             warnings: vec!["linear velocity oscillates".into()],
             notes: Vec::new(),
             robustness: vec![
@@ -163,6 +164,29 @@ mod tests {
         assert_eq!(parse_c(&render_c(&file)), Ok(file));
         let one = text.replace("// AE test live: linear=0.03125 angular=0.125\n", "");
         assert!(parse(&one).is_err());
+    }
+
+    #[test]
+    fn each_robots_live_ae_lines_round_trip_in_both_forms_in_pairs_in_order() {
+        let mut file = sample();
+        let ae = |linear, angular| Fitness { linear, angular };
+        file.ae_live = Some((ae(0.5, 0.25), ae(0.75, 0.125)));
+        file.ae_live_robots = vec![
+            ("/r1".into(), ae(0.5, 0.25), ae(0.75, 0.125)),
+            ("/a200_0000".into(), ae(0.25, 0.0625), ae(0.375, 0.03125)),
+        ];
+        let text = render(&file);
+        let lines = [
+            "// AE train live robot=/r1: linear=0.5 angular=0.25\n",
+            "// AE test live robot=/r1: linear=0.75 angular=0.125\n",
+            "// AE train live robot=/a200_0000: linear=0.25 angular=0.0625\n",
+            "// AE test live robot=/a200_0000: linear=0.375 angular=0.03125\n",
+        ];
+        assert!(text.contains(&lines.concat()), "{text}");
+        assert_eq!(parse(&text), Ok(file.clone()));
+        assert_eq!(parse_c(&render_c(&file)), Ok(file));
+        // A robot's train line without its test line is not a file the tuner wrote.
+        assert!(parse(&text.replace(lines[1], "")).is_err());
     }
 
     #[test]

@@ -71,6 +71,7 @@ pub fn gains_file(
         ae_test: result.ae_test,
         config: result.config,
         ae_live: None,
+        ae_live_robots: Vec::new(),
         warnings: verdict.warnings.clone(),
         notes: verdict.notes.clone(),
         robustness: verdict.robustness.clone(),

@@ -14,6 +14,7 @@
 //! results: they are scored unfit by the caller and do not count against the robot.
 
 use super::link::Topics;
+pub use super::live::NotReady;
 use super::live::{End, Episode, LoopSettings, Robot};
 use crate::evaluation::ScalarKind;
 use pid_nostd::{ConfigError, DualPidConfig};
@@ -111,8 +112,22 @@ pub fn folder_name(namespace: &str) -> String {
     }
 }
 
-/// A robot's thread: connects, answers `ready` with its limits line, runs jobs until its
-/// queue closes, then stops the robot (and drops it: zero again, acknowledged).
+/// Why [`Fleet::connect`] failed: the first robot, in the order given, that could not
+/// join, with its namespace and topics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConnectError {
+    /// The robot's namespace.
+    pub robot: String,
+    /// Its topics.
+    pub topics: Topics,
+    /// Why.
+    pub why: NotReady,
+}
+
+/// A robot's thread: connects, waits until the robot is ready (it sends odometry, hears
+/// our commands, and is at rest: [`Robot::wait_for_rest`]), answers `ready` with its
+/// limits line, runs jobs until its queue closes, then stops the robot (and drops it:
+/// zero again, acknowledged).
 fn serve(
     index: usize,
     topics: Topics,
@@ -120,16 +135,17 @@ fn serve(
     stop: Arc<AtomicBool>,
     jobs: Receiver<Job>,
     done: Sender<(usize, Done)>,
-    ready: Sender<Result<String, String>>,
+    ready: Sender<Result<String, NotReady>>,
 ) {
-    let mut robot = match Robot::connect(topics, fleet.settings) {
+    // Every robot is ready before the first episode: its DDS discovery (seconds on a
+    // loaded machine) is not counted against the odometry timeout of an episode.
+    let mut robot = match Robot::connect_ready(&topics, fleet.settings, fleet.setup, &stop) {
         Ok(r) => r,
-        Err(e) => {
-            let _ = ready.send(Err(e));
+        Err(why) => {
+            let _ = ready.send(Err(why));
             return;
         }
     };
-    robot.set_controller(fleet.setup);
     let _ = ready.send(Ok(robot.limits_line()));
     while let Ok(job) = jobs.recv() {
         let episode = robot.episode(
@@ -153,38 +169,48 @@ fn serve(
 }
 
 impl Fleet {
-    /// Connects one robot per `(namespace, topics)`, each on its own thread. Returns the
-    /// fleet and the first robot's limits line (every robot has the same limits).
+    /// Connects one robot per `(namespace, topics)`, each on its own thread, all at once,
+    /// and waits until every one is ready for a first episode (odometry comes, our
+    /// commands are heard, the robot is at rest; within
+    /// [`DISCOVERY_TIMEOUT`](super::live::DISCOVERY_TIMEOUT) for the first odometry).
+    /// Returns the fleet and the first robot's limits line (every robot has the same
+    /// limits).
     ///
     /// # Errors
-    /// A robot's DDS could not start (the message names its namespace).
+    /// The first robot, in the order given, whose DDS could not start or that was not
+    /// ready; every robot is stopped before this returns.
     pub fn connect(
         robots: Vec<(String, Topics)>,
         fleet: &FleetSettings,
         stop: &Arc<AtomicBool>,
-    ) -> Result<(Self, String), String> {
+    ) -> Result<(Self, String), ConnectError> {
         let (done_tx, done) = mpsc::channel();
-        let mut workers = Vec::new();
-        let mut line = String::new();
-        let several = robots.len() > 1;
+        let mut this = Self {
+            workers: Vec::new(),
+            done,
+            max_failures: fleet.max_failures.max(1),
+        };
+        let mut answers = Vec::new();
         for (index, (name, topics)) in robots.into_iter().enumerate() {
             let (jobs_tx, jobs) = mpsc::channel();
             let (ready_tx, ready) = mpsc::channel();
             let (t, f, s, d) = (topics.clone(), fleet.clone(), stop.clone(), done_tx.clone());
             let handle = std::thread::Builder::new()
                 .name(format!("robot-{index}"))
-                .spawn(move || serve(index, t, f, s, jobs, d, ready_tx))
-                .map_err(|e| format!("robot {name}: cannot start its thread: {e}"))?;
-            let answer = ready
-                .recv()
-                .unwrap_or_else(|_| Err("its thread ended".into()));
-            match answer {
-                Ok(l) if line.is_empty() => line = l,
-                Ok(_) => {}
-                Err(e) if several => return Err(format!("robot {name}: {e}")),
-                Err(e) => return Err(e),
-            }
-            workers.push(Worker {
+                .spawn(move || serve(index, t, f, s, jobs, d, ready_tx));
+            let handle = match handle {
+                Ok(h) => h,
+                Err(e) => {
+                    let why = NotReady::Dds(format!("cannot start its thread: {e}"));
+                    return Err(ConnectError {
+                        robot: name,
+                        topics,
+                        why,
+                    });
+                }
+            };
+            answers.push(ready);
+            this.workers.push(Worker {
                 name,
                 topics,
                 jobs: Some(jobs_tx),
@@ -193,15 +219,25 @@ impl Fleet {
                 faults: 0,
             });
         }
-        let max_failures = fleet.max_failures.max(1);
-        Ok((
-            Self {
-                workers,
-                done,
-                max_failures,
-            },
-            line,
-        ))
+        let mut line = String::new();
+        for (w, ready) in this.workers.iter().zip(answers) {
+            let answer = ready
+                .recv()
+                .unwrap_or_else(|_| Err(NotReady::Dds("its thread ended".into())));
+            match answer {
+                Ok(l) if line.is_empty() => line = l,
+                Ok(_) => {}
+                // Dropping the fleet stops every robot that did connect.
+                Err(why) => {
+                    return Err(ConnectError {
+                        robot: w.name.clone(),
+                        topics: w.topics.clone(),
+                        why,
+                    })
+                }
+            }
+        }
+        Ok((this, line))
     }
 
     /// The namespaces, in the order given.

@@ -48,6 +48,16 @@ const FRESH_PERIOD: (Duration, Duration) = (Duration::from_millis(10), Duration:
 /// simulated time).
 const LOCKSTEP_SETTLE_PERIODS: usize = 250;
 
+/// Why a robot could not join a run ([`Robot::connect_ready`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum NotReady {
+    /// Its DDS could not start (the message).
+    Dds(String),
+    /// It was not ready for a first episode: no odometry, not hearing our commands,
+    /// never at rest, or Ctrl-C meanwhile (the end, as an episode would have ended).
+    End(End),
+}
+
 /// How the live loop runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoopSettings {
@@ -76,8 +86,22 @@ pub struct Robot {
     setup: ControllerSetup,
     /// The last odometry taken: its stamp and when it came.
     last: Option<(Time, Instant)>,
-    /// The robot's command subscription has matched our publisher (commands arrive).
+    /// When the robot last showed it is there: the last odometry taken, or in lockstep
+    /// any odometry, a repeat of the last stamp too (a lockstep robot repeats its
+    /// odometry while it waits for a command: alive, and asking again).
+    alive_at: Option<Instant>,
+    /// The robot hears our commands: it acknowledged one written after its command
+    /// subscription had matched, and in lockstep it also answered one (a newer stamp).
     heard: bool,
+    /// A command was written while the robot's subscription was matched (so its
+    /// acknowledgment means the robot knows our writer).
+    sent_matched: bool,
+    /// The newest stamp of a command sent (lockstep: odometry stamped later answers it).
+    sent_stamp: std::cell::Cell<Option<Time>>,
+    /// In lockstep: odometry came stamped later than a command we sent.
+    answered: bool,
+    /// How long after the first odometry the robot must hear us ([`End::NotHeard`]).
+    hear_within: Duration,
     /// Odometry messages in a row that came live (see [`Robot::count_fresh`]).
     fresh: usize,
     /// Commands published so far.
@@ -140,7 +164,12 @@ impl Robot {
             settings,
             setup: ControllerSetup::MORSE,
             last: None,
+            alive_at: None,
             heard: false,
+            sent_matched: false,
+            sent_stamp: std::cell::Cell::new(None),
+            answered: false,
+            hear_within: DISCOVERY_TIMEOUT,
             fresh: 0,
             sent: std::cell::Cell::new(0),
             moving: std::cell::Cell::new(false),
@@ -201,6 +230,8 @@ impl Robot {
             msg::Twist::planar(f64::from(command.linear), f64::from(command.angular)),
         )?;
         self.sent.set(self.sent.get() + 1);
+        self.sent_stamp
+            .set(Some(self.sent_stamp.get().map_or(stamp, |s| s.max(stamp))));
         self.moving
             .set(command.linear != 0.0 || command.angular != 0.0);
         Ok(stamp)
@@ -217,16 +248,26 @@ impl Robot {
     /// The next odometry message with a newer stamp than the last one, or how the wait
     /// ended. An odometry with the stamp already seen means a lockstep robot still waits
     /// for the answer: `resend` is published again.
+    ///
+    /// The wait times out `timeout` after the robot last showed it is there
+    /// ([`Robot::alive_at`]), or after `not_before` if that is later: a robot left idle
+    /// between episodes (the tuner busy elsewhere) is not lost for the time nobody
+    /// listened to it.
     fn next_odometry(
         &mut self,
         timeout: Duration,
+        not_before: Option<Instant>,
         stop: &AtomicBool,
         resend: Option<Twist<f32>>,
         skipped: &mut usize,
     ) -> Result<Wait<Odometry>, String> {
-        let start = self.last.map_or_else(Instant::now, |(_, at)| at);
-        let deadline = start + timeout;
         loop {
+            let since = match (self.alive_at, not_before) {
+                (Some(a), Some(n)) => a.max(n),
+                (Some(t), None) | (None, Some(t)) => t,
+                (None, None) => Instant::now(),
+            };
+            let deadline = since + timeout;
             let odometry = &self.odometry;
             let got = self.waiter.wait(deadline, stop, skipped, || {
                 odometry
@@ -239,13 +280,20 @@ impl Robot {
                     let stamp = odom.header.stamp;
                     if let Some((last, _)) = self.last {
                         if stamp <= last {
-                            if let (true, Some(c)) = (self.settings.lockstep, resend) {
-                                self.send(c)?;
+                            if self.settings.lockstep {
+                                self.alive_at = Some(at);
+                                if let Some(c) = resend {
+                                    self.send(c)?;
+                                }
                             }
                             continue;
                         }
                     }
+                    if self.sent_stamp.get().is_some_and(|s| stamp > s) {
+                        self.answered = true;
+                    }
                     self.last = Some((stamp, at));
+                    self.alive_at = Some(at);
                     return Ok(Wait::Got(odom, at));
                 }
                 other => return Ok(other),
@@ -262,6 +310,9 @@ impl Robot {
     /// The end to report: no odometry (within [`DISCOVERY_TIMEOUT`] for the first
     /// message, [`ODOMETRY_TIMEOUT`] after), Ctrl-C or a DDS failure.
     pub fn wait_for_rest(&mut self, stop: &AtomicBool) -> Result<(Odometry, Instant), End> {
+        // The robot was commanded zero since the last episode: its odometry is late
+        // only from now on.
+        let entered = Instant::now();
         let mut first = None;
         let mut resting = 0usize;
         // The rest timeout counts from when the robot hears us (discovery has its own).
@@ -283,15 +334,17 @@ impl Robot {
             let zero = Twist::new(0.0, 0.0);
             let previous_at = self.last.map(|(_, at)| at);
             let mut skipped = 0;
-            match self.next_odometry(timeout, stop, Some(zero), &mut skipped) {
+            match self.next_odometry(timeout, Some(entered), stop, Some(zero), &mut skipped) {
                 Ok(Wait::Got(odom, at)) => {
                     if !self.heard {
-                        // Acknowledged zeros: the robot's reader knows our writer.
-                        self.heard = self.sent.get() > 0
-                            && self.participant.matched_readers(self.commands.guid()) > 0
-                            && self.commands.acknowledged();
+                        // Acknowledged zeros written to a matched reader: the robot's
+                        // reader knows our writer. In lockstep the robot must also have
+                        // answered one: the whole round trip works, not only our half.
+                        self.heard = self.sent_matched
+                            && self.commands.acknowledged()
+                            && (self.answered || !self.settings.lockstep);
                         let since_first = at.duration_since(first_at(&mut first, at));
-                        if !self.heard && since_first > DISCOVERY_TIMEOUT {
+                        if !self.heard && since_first > self.hear_within {
                             return Err(End::NotHeard);
                         }
                         if self.heard {
@@ -311,6 +364,10 @@ impl Robot {
                     if self.heard && self.live() && resting > 0 && settled {
                         return Ok((odom, at));
                     }
+                    if !self.heard && !self.sent_matched {
+                        self.sent_matched =
+                            self.participant.matched_readers(self.commands.guid()) > 0;
+                    }
                     self.send(zero).map_err(End::Failed)?;
                 }
                 Ok(Wait::Timeout) => return Err(End::Timeout),
@@ -318,6 +375,49 @@ impl Robot {
                 Err(e) => return Err(End::Failed(e)),
             }
         }
+    }
+
+    /// Connects to the robot and waits until it is ready for a first episode: odometry
+    /// comes, the robot hears our commands (and in lockstep answers them), and it is at
+    /// rest. A robot whose odometry comes but that does not hear us within a third of
+    /// [`DISCOVERY_TIMEOUT`] is joined again with a new participant (DDS discovery of a
+    /// fresh participant's endpoints can stall for seconds on a loaded machine: seen on
+    /// 2 cores, a lockstep robot answering none of 100 commands in 10 s, while its
+    /// odometry reached us), twice at most, saying so on stderr.
+    ///
+    /// # Errors
+    /// DDS could not start, or the end to report: no odometry within
+    /// [`DISCOVERY_TIMEOUT`], not heard after the last try, never at rest, Ctrl-C.
+    pub fn connect_ready(
+        topics: &Topics,
+        settings: LoopSettings,
+        setup: ControllerSetup,
+        stop: &AtomicBool,
+    ) -> Result<Self, NotReady> {
+        const TRIES: u32 = 3;
+        for attempt in 1..=TRIES {
+            let mut robot = Self::connect(topics.clone(), settings).map_err(NotReady::Dds)?;
+            robot.set_controller(setup);
+            if attempt < TRIES {
+                robot.hear_within = DISCOVERY_TIMEOUT / TRIES;
+            }
+            match robot.wait_for_rest(stop) {
+                Ok(_) => {
+                    robot.hear_within = DISCOVERY_TIMEOUT;
+                    return Ok(robot);
+                }
+                Err(End::NotHeard) if attempt < TRIES => eprintln!(
+                    "live: odometry on {} but our commands on {} not heard within {:.1} s; \
+                     joining the domain again (try {} of {TRIES})",
+                    topics.odom,
+                    topics.cmd,
+                    (DISCOVERY_TIMEOUT / TRIES).as_secs_f32(),
+                    attempt + 1
+                ),
+                Err(end) => return Err(NotReady::End(end)),
+            }
+        }
+        Err(NotReady::End(End::NotHeard))
     }
 
     /// Why [`Robot::wait_for_rest`] gave up after [`REST_TIMEOUT`], from the last odometry

@@ -30,6 +30,9 @@ pub struct EvaluateArgs {
     /// Number type of the controller (default: the file's).
     #[arg(long, value_enum)]
     pub scalar: Option<ScalarKind>,
+    /// Several robots as one list (instead of `--namespace` given once per robot).
+    #[command(flatten)]
+    pub robots: fleet::RobotsArg,
     /// With several `--namespace`s: robot faults after which a robot is dropped.
     #[arg(long, value_name = "N", default_value_t = 3,
           value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
@@ -55,13 +58,13 @@ pub fn timing_line(t: &TimingSummary, lockstep: bool) -> String {
     }
 }
 
-/// Runs `ros2 evaluate`.
+/// Runs `ros2 evaluate`: options and gains file, then one robot or several.
 ///
 /// # Errors
 /// Bad options or gains file, DDS failed, the odometry stopped, the episode was aborted
 /// or interrupted, or an output cannot be written.
 pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
-    let mut robots = args.graph.fleet_topics()?;
+    let mut robots = args.graph.fleet_topics(&args.robots.robots)?;
     if robots.len() > 1 {
         for (flag, given) in [("--log", args.log.is_some()), ("--csv", args.csv.is_some())] {
             if given {
@@ -71,16 +74,16 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
             }
         }
     }
-    let text = std::fs::read_to_string(&args.gains)
-        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
-    let file = emit::parse(&text)
-        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
+    let gains =
+        |e: &dyn std::fmt::Display| Failure::new(format!("--gains {}: {e}", args.gains.display()));
+    let text = std::fs::read_to_string(&args.gains).map_err(|e| gains(&e))?;
+    let file = emit::parse(&text).map_err(|e| gains(&e))?;
     // The plant the gains were tuned on: its [controller] section's command form and
     // limits drive the robot (within the command line's).
-    let plant = file
+    let setup = file
         .tuned_plant()
-        .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?;
-    let setup = plant.controller_setup();
+        .map_err(|e| gains(&e))?
+        .controller_setup();
     let (settings, sources) = args
         .drive
         .settings(args.graph.robot, AccelLimits::of_setup(&setup))?;
@@ -93,36 +96,42 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
     eprintln!("{}", limits_line(&settings, sources));
     let stop = interrupt_flag();
     // The file's own routes, if it has them, are what `--route train|test` names.
-    crate::routes::install(
-        file.tuned_routes()
-            .map_err(|e| Failure::new(format!("--gains {}: {e}", args.gains.display())))?,
-    );
+    crate::routes::install(file.tuned_routes().map_err(|e| gains(&e))?);
     if robots.len() > 1 {
-        let mut fleet = fleet::connect(
-            robots,
-            settings,
-            setup,
-            scalar,
-            args.max_robot_failures,
-            &stop,
-        )?;
+        let max = args.max_robot_failures;
+        let mut fleet = fleet::connect(robots, settings, setup, scalar, max, &stop)?;
         return fleet::evaluate_many(&mut fleet, &file.config, args.route);
     }
     let Some((_, topics)) = robots.pop() else {
         return Err(Failure::usage("no robot given"));
     };
-    let mut robot = Robot::connect(topics, settings).map_err(Failure::new)?;
-    robot.set_controller(setup);
+    let robot = Robot::connect_ready(&topics, settings, setup, &stop)
+        .map_err(|why| fleet::not_ready(&why, &topics))?;
+    on_one_robot(args, robot, &file.config, scalar, settings.lockstep, &stop)
+}
+
+/// The gains on one robot: the episode, its log and step response, the report.
+///
+/// # Errors
+/// As [`command`], from the connected robot on.
+fn on_one_robot(
+    args: &EvaluateArgs,
+    mut robot: Robot,
+    config: &pid_nostd::DualPidConfig<f32>,
+    scalar: ScalarKind,
+    lockstep: bool,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<u8, Failure> {
     eprintln!("{}", robot.limits_line());
     let route = args.route.route();
     let mut samples = Vec::with_capacity(route.len());
     let mut episode = robot
         .episode(
             scalar,
-            &file.config,
+            config,
             &route,
             args.log.is_some(),
-            &stop,
+            stop,
             &mut |s: &plant_model::Sample| samples.push(*s),
         )
         .map_err(|e| {
@@ -147,7 +156,7 @@ pub fn command(args: &EvaluateArgs) -> Result<u8, Failure> {
         return Err(Failure::new("the episode did not run"));
     };
     let mut out = report_text(args.route, report);
-    out.push_str(&timing_line(&episode.timing.summary(), settings.lockstep));
+    out.push_str(&timing_line(&episode.timing.summary(), lockstep));
     if episode.limited > 0 {
         eprintln!(
             "note: {} commands were held to the velocity or acceleration limits",

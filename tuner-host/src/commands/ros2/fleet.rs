@@ -5,7 +5,7 @@ use super::end_failure;
 use crate::commands::evaluate::{report_text, RouteName};
 use crate::evaluation::ScalarKind;
 use crate::failure::{print_stdout, Failure};
-use crate::ros2::fleet::{Fleet, FleetSettings, Job};
+use crate::ros2::fleet::{ConnectError, Fleet, FleetSettings, Job, NotReady};
 use crate::ros2::link::Topics;
 use crate::ros2::live::{End, LoopSettings};
 use pid_nostd::DualPidConfig;
@@ -22,9 +22,27 @@ pub enum FleetScore {
     Worst,
 }
 
+/// `--robots NS1,NS2,...`: the robots of a fleet in one option.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct RobotsArg {
+    /// The robots' namespaces as one comma-separated list, in order: the same as
+    /// `--namespace NS1 --namespace NS2 ...` (docs/fleet.md).
+    #[arg(
+        long,
+        value_name = "NS1,NS2,...",
+        value_delimiter = ',',
+        num_args = 1,
+        conflicts_with = "namespace"
+    )]
+    pub robots: Vec<String>,
+}
+
 /// Options of a run on several robots (`--namespace` given more than once).
 #[derive(Clone, Debug, clap::Args)]
 pub struct FleetArgs {
+    /// Several robots as one list.
+    #[command(flatten)]
+    pub robots: RobotsArg,
     /// Run candidate i on robot i mod N (the order of `--namespace`), instead of on
     /// whichever robot is free: the same seed on identical lockstep robots gives the
     /// same outputs.
@@ -73,9 +91,31 @@ pub fn connect(
         scalar,
         max_failures: usize::try_from(max_failures).unwrap_or(usize::MAX),
     };
-    let (fleet, line) = Fleet::connect(robots, &fleet, stop).map_err(Failure::new)?;
+    let several = robots.len() > 1;
+    let (fleet, line) = Fleet::connect(robots, &fleet, stop).map_err(|e: ConnectError| {
+        let f = not_ready(&e.why, &e.topics);
+        if several {
+            Failure {
+                message: format!("robot {}: {}", e.robot, f.message),
+                code: f.code,
+            }
+        } else {
+            f
+        }
+    })?;
     eprintln!("{line}");
     Ok(fleet)
+}
+
+/// The failure of a robot that could not join a run, as an episode ended that way says
+/// it (the same words as before the robots were made ready first).
+pub fn not_ready(why: &NotReady, topics: &Topics) -> Failure {
+    match why {
+        NotReady::Dds(message) => Failure::new(message.clone()),
+        NotReady::End(end) => {
+            end_failure(end, topics).unwrap_or_else(|| Failure::new(format!("not ready: {end:?}")))
+        }
+    }
 }
 
 /// `ros2 evaluate` on several robots at once: `robot=<ns> route=<r> ae_linear=<v>

@@ -73,9 +73,82 @@ pub struct LiveObjective {
     pub log_error: Option<Failure>,
     pub complete: bool,
     pub timing: Timing,
+    /// `--fleet`: the winner's re-runs, each robot's AE per route.
+    pub reruns: Vec<(Route, Vec<(String, Fitness)>)>,
 }
 
 impl LiveObjective {
+    /// The objective of a run on `fleet`, nothing run yet.
+    pub fn new(
+        fleet: Fleet,
+        spread: Spread,
+        plant: AnyPlant,
+        log_dir: Option<PathBuf>,
+        stop: Arc<AtomicBool>,
+    ) -> Self {
+        Self {
+            fleet,
+            spread,
+            plant,
+            log_dir,
+            stop,
+            rows: Vec::new(),
+            generation: 0,
+            candidates: 0,
+            fatal: None,
+            log_error: None,
+            complete: true,
+            timing: Timing::default(),
+            reruns: Vec::new(),
+        }
+    }
+
+    /// `--fleet`: the winner on every robot still in the run, scored as the candidates
+    /// were (mean or worst); each robot's AE is kept for the gains file.
+    fn rerun_every(
+        &mut self,
+        score: FleetScore,
+        config: &pid_nostd::DualPidConfig<f32>,
+        route: &Route,
+    ) -> Result<Fitness, Rerun> {
+        let alive = self.fleet.alive();
+        let jobs = alive
+            .iter()
+            .map(|&r| Job {
+                id: r,
+                config: *config,
+                route: route.clone(),
+                record: false,
+                target: Some(r),
+                pinned: true,
+            })
+            .collect();
+        let outcome = self.fleet.run(jobs);
+        let names: Vec<String> = self.fleet.names().iter().map(|s| s.to_string()).collect();
+        let mut per = Vec::new();
+        for &r in &alive {
+            let name = names.get(r).cloned().unwrap_or_default();
+            let Some(done) = outcome.done.iter().find(|d| d.robot == r) else {
+                continue;
+            };
+            match rerun_result(&done.episode) {
+                Ok(f) => per.push((name, f)),
+                Err(Rerun::Stopped(why)) => {
+                    return Err(Rerun::Stopped(format!("{name}: {why}")));
+                }
+                Err(Rerun::Failed(why)) => return Err(Rerun::Failed(format!("{name}: {why}"))),
+            }
+        }
+        if per.is_empty() {
+            let why = outcome
+                .fatal
+                .map_or("dropped".into(), |(e, _)| format!("{e:?}"));
+            return Err(Rerun::Failed(format!("the episode did not finish: {why}")));
+        }
+        let all: Vec<Fitness> = per.iter().map(|(_, f)| *f).collect();
+        self.reruns.push((route.clone(), per));
+        Ok(combine(score, &all))
+    }
     /// The jobs of a batch: id `i` per candidate, or `i * N + r` for robot `r` of `N`.
     fn jobs(&mut self, batch: &[Genome]) -> Vec<Job> {
         let n = self.fleet.len().max(1);
@@ -281,6 +354,9 @@ impl Objective for LiveObjective {
         let Some(&first) = self.fleet.alive().first() else {
             return Some(Err(Rerun::Failed("no robot left in the run".into())));
         };
+        if let (Spread::Every(score), true) = (self.spread, self.fleet.len() > 1) {
+            return Some(self.rerun_every(score, config, route));
+        }
         let job = Job {
             id: 0,
             config: *config,
@@ -298,19 +374,33 @@ impl Objective for LiveObjective {
                 "the episode did not finish: {why}"
             ))));
         };
-        let ep = match done.episode {
-            Ok(ep) => ep,
-            Err(e) => return Some(Err(Rerun::Failed(format!("invalid configuration: {e:?}")))),
-        };
-        Some(match (&ep.end, &ep.report) {
-            (End::Completed, Some(report)) => Ok(fitness_of(report)),
-            (End::Aborted(why), _) => Err(Rerun::Stopped(format!(
-                "aborted by the live safety ({why})"
-            ))),
-            (end, _) => Err(Rerun::Failed(format!(
-                "the episode did not finish: {end:?}"
-            ))),
-        })
+        Some(rerun_result(&done.episode))
+    }
+
+    fn rerun_robots(&self, route: &Route) -> Vec<(String, Fitness)> {
+        self.reruns
+            .iter()
+            .rev()
+            .find(|(r, _)| r == route)
+            .map(|(_, per)| per.clone())
+            .unwrap_or_default()
+    }
+}
+
+/// A re-run episode's AE pair, or why it has none.
+fn rerun_result(episode: &Result<Episode, pid_nostd::ConfigError>) -> Result<Fitness, Rerun> {
+    let ep = match episode {
+        Ok(ep) => ep,
+        Err(e) => return Err(Rerun::Failed(format!("invalid configuration: {e:?}"))),
+    };
+    match (&ep.end, &ep.report) {
+        (End::Completed, Some(report)) => Ok(fitness_of(report)),
+        (End::Aborted(why), _) => Err(Rerun::Stopped(format!(
+            "aborted by the live safety ({why})"
+        ))),
+        (end, _) => Err(Rerun::Failed(format!(
+            "the episode did not finish: {end:?}"
+        ))),
     }
 }
 

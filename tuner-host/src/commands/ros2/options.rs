@@ -77,15 +77,28 @@ impl GraphArgs {
     ///
     /// # Errors
     /// As [`GraphArgs::topics`], or a namespace given twice.
-    pub fn fleet_topics(&self) -> Result<Vec<(String, Topics)>, Failure> {
-        if self.namespace.is_empty() {
+    ///
+    /// `robots` is `--robots NS1,NS2,...`, the same list in one option (clap refuses it
+    /// with `--namespace`).
+    pub fn fleet_topics(&self, robots: &[String]) -> Result<Vec<(String, Topics)>, Failure> {
+        let (flag, list) = if robots.is_empty() {
+            ("--namespace", &self.namespace)
+        } else {
+            ("--robots", &robots.to_vec())
+        };
+        if list.is_empty() {
             let t = self.topics_in(None)?;
             return Ok(vec![(self.namespace_or_default(None), t)]);
         }
         let mut all: Vec<(String, Topics)> = Vec::new();
-        for ns in &self.namespace {
+        for ns in list {
+            if !ns.starts_with('/') {
+                return Err(Failure::usage(format!(
+                    "{flag} {ns:?}: a namespace must start with /"
+                )));
+            }
             if all.iter().any(|(n, _)| n == ns) {
-                return Err(Failure::usage(format!("--namespace {ns}: given twice")));
+                return Err(Failure::usage(format!("{flag} {ns}: given twice")));
             }
             all.push((ns.clone(), self.topics_in(Some(ns))?));
         }

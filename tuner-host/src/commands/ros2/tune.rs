@@ -20,10 +20,9 @@ use crate::evaluation::ScalarKind;
 use crate::failure::Failure;
 use crate::outputs::atomic as output;
 use crate::outputs::emit;
-use crate::ros2::timing::Timing;
 use crate::search::ep::Mutation;
 use crate::search::Algorithm;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Options of `ros2 tune`.
@@ -86,6 +85,11 @@ pub struct TuneArgs {
     /// Make any warning of the verdict on the winner an error (exit 1, no gains file).
     #[arg(long)]
     pub strict: bool,
+    /// Robustness bound on the model (`--plant`, `--plant-config`), as `tune --max-ms`:
+    /// a candidate whose sensitivity peak Ms on the model exceeds this is infeasible
+    /// (it still runs on the robot); the verdict warns above it (default 2).
+    #[arg(long, value_name = "MS", value_parser = offline::parse_max_ms)]
+    pub max_ms: Option<f32>,
     /// Several robots (`--namespace` more than once): how candidates are spread.
     #[command(flatten)]
     pub fleet: FleetArgs,
@@ -97,13 +101,13 @@ pub struct TuneArgs {
     pub drive: LoopArgs,
 }
 
-/// Runs `ros2 tune`.
+/// Runs `ros2 tune`: options, the robots, the search on them, the outputs.
 ///
 /// # Errors
 /// Bad options, DDS failed, the odometry stopped (exit 1), Ctrl-C (exit 130), or an output
 /// cannot be written.
 pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
-    let robots = args.graph.fleet_topics()?;
+    let robots = args.graph.fleet_topics(&args.fleet.robots.robots)?;
     args.fleet.validate()?;
     // The model behind the robot: its [controller] section's command form and limits
     // drive the robot (within the command line's).
@@ -139,21 +143,14 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         args.fleet.max_robot_failures,
         &stop,
     )?;
-    let mut live = LiveObjective {
-        fleet,
-        spread,
-        plant,
-        log_dir: args.log.clone(),
-        stop: stop.clone(),
-        rows: Vec::new(),
-        generation: 0,
-        candidates: 0,
-        fatal: None,
-        log_error: None,
-        complete: true,
-        timing: Timing::default(),
-    };
-    let tune_args = offline::TuneArgs {
+    let live = LiveObjective::new(fleet, spread, plant, args.log.clone(), stop);
+    run_and_write(args, command_line, live, &out, settings.lockstep)
+}
+
+/// The offline tuner's options for the live run (`tuner-host`'s own run, its objective
+/// the robots').
+fn offline_args(args: &TuneArgs, out: &Path) -> offline::TuneArgs {
+    offline::TuneArgs {
         experiment: None,
         algorithm: args.algorithm,
         budget: Some(args.budget),
@@ -176,21 +173,37 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
         carry_over: false,
         scalar: args.scalar,
         threads: Some(1),
-        out: Some(out.clone()),
+        out: Some(out.to_path_buf()),
         emit: args.emit.clone(),
         plot: args.plot,
         quiet: args.quiet,
         strict: args.strict,
-        // `ros2 tune --max-ms` is not wired yet: no bound (the verdict's default Ms 2).
-        max_ms: None,
-    };
+        // The bound is on the model's margins (--plant, --plant-config), as for `tune`.
+        max_ms: args.max_ms,
+    }
+}
+
+/// The search on the robots, then its outputs: `episodes.csv` whatever happened, the
+/// tuner's files if the run finished, and the speed lines.
+///
+/// # Errors
+/// As [`command`], from the connected robots on.
+fn run_and_write(
+    args: &TuneArgs,
+    command_line: &str,
+    mut live: LiveObjective,
+    out: &Path,
+    lockstep: bool,
+) -> Result<u8, Failure> {
+    let tune_args = offline_args(args, out);
     let started = Instant::now();
+    let stop = live.stop.clone();
     let outcome = offline::command_with(
         &tune_args,
         command_line,
         Some(External {
             objective: &mut live,
-            stop: stop.clone(),
+            stop,
         }),
     );
     let wall_s = started.elapsed().as_secs_f64();
@@ -206,7 +219,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
     drop(fleet);
     // Whatever happened, the finished episodes are on disk.
     if !rows.is_empty() {
-        output::create_dir(&out).map_err(Failure::new)?;
+        output::create_dir(out).map_err(Failure::new)?;
         output::write_csv(
             &out.join("episodes.csv"),
             output::Durability::Synced,
@@ -229,7 +242,7 @@ pub fn command(args: &TuneArgs, command_line: &str) -> Result<u8, Failure> {
             "episodes={episodes} wall_s={wall_s:.1} episodes_per_s={:.2}\n",
             episodes as f64 / wall_s.max(1e-9)
         ));
-        text.push_str(&timing_line(&timing.summary(), settings.lockstep));
+        text.push_str(&timing_line(&timing.summary(), lockstep));
         // On stderr: the verdict line stays the last line of stdout, as for `tune`.
         eprint!("{text}");
     }

@@ -286,6 +286,7 @@ pub fn parse_c(text: &str) -> Result<GainsFile, ParseError> {
             angular: loop_block(text, "angular")?,
         },
         ae_live: super::parse::live_lines(text)?,
+        ae_live_robots: super::parse::live_robot_lines(text)?,
         warnings: header_lines(text, "// warning: "),
         notes: header_lines(text, "// note: "),
         robustness: super::parse::robustness_lines(text),

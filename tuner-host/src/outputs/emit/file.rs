@@ -53,6 +53,11 @@ pub struct GainsFile {
     /// A live-tuned file's winner re-run on the robot, train and test route (`ros2 tune`:
     /// `// AE train live:` and `// AE test live:`); `None` for a file tuned on a model.
     pub ae_live: Option<(Fitness, Fitness)>,
+    /// `ros2 tune --fleet`: the winner's re-run on each robot, `(namespace, train AE,
+    /// test AE)` in the order given (`// AE train live robot=<ns>:` and `// AE test live
+    /// robot=<ns>:` after the live lines, which are then the fleet's mean or worst).
+    /// Empty otherwise.
+    pub ae_live_robots: Vec<(String, Fitness, Fitness)>,
     /// The verdict's warnings on the gains (SPEC §9), one `// warning: ` header line each.
     pub warnings: Vec<String>,
     /// The verdict's notes (facts about the routes), one `// note: ` header line each.

@@ -217,6 +217,45 @@ pub(super) fn live_lines(text: &str) -> Result<Option<(Fitness, Fitness)>, Parse
     }
 }
 
+/// Each robot's live AE lines (`// AE train live robot=<ns>: ...` then `// AE test live
+/// robot=<ns>: ...`, robot by robot), as [`super::GainsFile::ae_live_robots`].
+pub(super) fn live_robot_lines(text: &str) -> Result<Vec<(String, Fitness, Fitness)>, ParseError> {
+    let mut out = Vec::new();
+    let mut train: Option<(String, Fitness)> = None;
+    for l in text.lines() {
+        let Some(rest) = l.strip_prefix("// AE ") else {
+            continue;
+        };
+        let (route, rest) = match (
+            rest.strip_prefix("train live robot="),
+            rest.strip_prefix("test live robot="),
+        ) {
+            (Some(r), _) => ("train", r),
+            (None, Some(r)) => ("test", r),
+            (None, None) => continue,
+        };
+        let Some((robot, values)) = rest.split_once(": ") else {
+            return Err(bad(format!("a robot's live AE line without `: `: {l:?}")));
+        };
+        let ae = fitness_line(values, "AE live robot")?;
+        match (route, train.take()) {
+            ("train", None) => train = Some((robot.to_string(), ae)),
+            ("test", Some((name, t))) if name == robot => out.push((name, t, ae)),
+            _ => {
+                return Err(bad(format!(
+                    "robot {robot}: its train and test live AE lines must come in pairs"
+                )))
+            }
+        }
+    }
+    if let Some((name, _)) = train {
+        return Err(bad(format!(
+            "robot {name}: its train and test live AE lines must come in pairs"
+        )));
+    }
+    Ok(out)
+}
+
 /// `Ok(file)` when `again`, the file rendered from what was read, is `text` byte for byte.
 pub(super) fn exactly(text: &str, again: &str, file: GainsFile) -> Result<GainsFile, ParseError> {
     if again != text {
@@ -326,6 +365,7 @@ pub fn parse(text: &str) -> Result<GainsFile, ParseError> {
             angular: pid_block(text, kind, "angular", angular, sample_time_s)?,
         },
         ae_live: live_lines(text)?,
+        ae_live_robots: live_robot_lines(text)?,
         warnings: header_lines(text, "// warning: "),
         notes: header_lines(text, "// note: "),
         robustness: robustness_lines(text),

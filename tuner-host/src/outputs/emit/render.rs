@@ -135,6 +135,17 @@ pub(super) fn comment_header(file: &GainsFile) -> String {
             );
         }
     }
+    for (robot, train, test) in &file.ae_live_robots {
+        for (name, ae) in [("train", train), ("test", test)] {
+            let _ = writeln!(
+                out,
+                "// AE {name} live robot={}: linear={:?} angular={:?}",
+                one_line(robot),
+                ae.linear,
+                ae.angular
+            );
+        }
+    }
     for line in &file.robustness {
         let _ = writeln!(out, "// {}", one_line(line));
     }

@@ -267,9 +267,13 @@ impl Plant for LivePlant<'_> {
         self.last_command = command;
         self.record_command(stamp, command);
         let mut skipped = 0;
-        let got =
-            self.robot
-                .next_odometry(ODOMETRY_TIMEOUT, self.stop, Some(command), &mut skipped);
+        let got = self.robot.next_odometry(
+            ODOMETRY_TIMEOUT,
+            None,
+            self.stop,
+            Some(command),
+            &mut skipped,
+        );
         let (odom, at) = match got {
             Ok(Wait::Got(odom, at)) => (odom, at),
             Ok(Wait::Timeout) => {
