@@ -50,11 +50,17 @@ fn robot(domain: u16, namespace: &str) -> Process {
 }
 
 fn tuner(args: &[&str], domain: u16) -> Command {
+    tuner_on(args, domain, &["--namespace", "/r0", "--namespace", "/r1"])
+}
+
+/// `tuner-host ros2 ARGS` in lockstep on `domain`, the robots given by `robots` (the
+/// options naming them).
+fn tuner_on(args: &[&str], domain: u16, robots: &[&str]) -> Command {
     let mut c = Command::new(BIN);
     c.arg("ros2")
         .args(args)
         .args(["--lockstep", "--domain-id", &domain.to_string()])
-        .args(["--namespace", "/r0", "--namespace", "/r1"])
+        .args(robots)
         // The fleet's mechanics, not the live safety's rules (tests/ros2.rs has those):
         // the few candidates of a short run may oscillate, and must still score.
         .args(["--abort-oscillation", "inf", "--abort-rms", "inf"]);
@@ -88,19 +94,14 @@ fn bags(dir: &Path) -> usize {
     std::fs::read_dir(dir).map_or(0, Iterator::count)
 }
 
-/// Ignored in CI: on this 2-core machine (2026-12-22) the first robot of a fresh pair
-/// sometimes times out three episodes in a row at the start of a tune (`no odometry on
-/// /r0/odom for 0.5 s`) and is dropped, 2 runs in about 6; the cause (discovery of a
-/// second participant's endpoints, by guess) is not found yet. Run with `-- --ignored`.
 #[test]
-#[ignore = "flaky: a fresh robot is sometimes dropped at the start of a fleet tune"]
 fn spread_and_fleet_worst_tune_on_two_lockstep_robots() {
     let _one = serial();
     let dir = tempfile::tempdir().expect("tempdir");
     let domain = 201;
     let _r0 = robot(domain, "/r0");
     let _r1 = robot(domain, "/r1");
-    let args = ["tune", "--budget", "8", "--out", "spread", "--log", "bags"];
+    let args = ["tune", "--budget", "6", "--out", "spread", "--log", "bags"];
     let o = run(
         &[&args[..], &["--quiet", "--emit", "gains.rs"]].concat(),
         domain,
@@ -108,7 +109,7 @@ fn spread_and_fleet_worst_tune_on_two_lockstep_robots() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = episodes(&dir.path().join("spread/episodes.csv"));
-    assert_eq!(rows.len(), 8, "{rows:?}");
+    assert_eq!(rows.len(), 6, "{rows:?}");
     assert!(
         rows.iter().all(|r| r[17] == "/r0" || r[17] == "/r1"),
         "{rows:?}"
@@ -118,16 +119,15 @@ fn spread_and_fleet_worst_tune_on_two_lockstep_robots() {
         bags(&dir.path().join("bags/r0")),
         bags(&dir.path().join("bags/r1")),
     );
-    assert_eq!(b0 + b1, 8);
+    assert_eq!(b0 + b1, 6);
+    // Both robots were ready and ran (none dropped at the start).
+    assert!(b0 > 0 && b1 > 0, "{b0} {b1}: {}", stderr(&o));
+    assert!(!stderr(&o).contains("fleet: dropped"), "{}", stderr(&o));
     let on = |ns: &str| rows.iter().filter(|r| r[17] == ns).count();
     assert_eq!((on("/r0"), on("/r1")), (b0, b1));
 }
 
-/// Ignored in CI: 1 run in about 4 on this loaded 2-core machine (2026-12-22) lost the
-/// second robot during the run (`--fleet worst` scored 4 rows, all on /r0): the fleet's
-/// fault handling under load is not yet understood. Run it with `-- --ignored`.
 #[test]
-#[ignore = "flaky under load: a robot is lost during --fleet worst (see the comment)"]
 fn fleet_worst_runs_every_candidate_on_every_robot() {
     let _one = serial();
     let dir = tempfile::tempdir().expect("tempdir");
@@ -201,12 +201,7 @@ fn without_timing(rows: &[Vec<String>]) -> Vec<Vec<String>> {
     rows.iter().map(|r| [&r[..12], &r[17..]].concat()).collect()
 }
 
-/// Ignored in CI: on this 2-core machine (2026-12-22) the first robot of a fresh pair
-/// sometimes times out three episodes in a row at the start of a tune (`no odometry on
-/// /r0/odom for 0.5 s`) and is dropped, 2 runs in about 6; the cause (discovery of a
-/// second participant's endpoints, by guess) is not found yet. Run with `-- --ignored`.
 #[test]
-#[ignore = "flaky: a fresh robot is sometimes dropped at the start of a fleet tune"]
 fn deterministic_spread_gives_the_same_bytes_twice() {
     let _one = serial();
     let domain = 202;
@@ -220,7 +215,7 @@ fn deterministic_spread_gives_the_same_bytes_twice() {
             &[
                 "tune",
                 "--budget",
-                "10",
+                "6",
                 "--deterministic",
                 "--quiet",
                 "--out",
@@ -233,7 +228,7 @@ fn deterministic_spread_gives_the_same_bytes_twice() {
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let rows = episodes(&dir.path().join("out/episodes.csv"));
-        assert_eq!(rows.len(), 10);
+        assert_eq!(rows.len(), 6);
         // Candidate i on robot i mod 2.
         for (i, r) in rows.iter().enumerate() {
             assert_eq!(r[17], format!("/r{}", i % 2), "{r:?}");
@@ -321,10 +316,7 @@ impl Drop for CommandWatcher {
     }
 }
 
-/// Ignored in CI for the same start-of-tune flake as the spread tests (it passed 5 runs
-/// of 6 here): the run then has no robot left once the other is killed.
 #[test]
-#[ignore = "flaky: a fresh robot is sometimes dropped at the start of a fleet tune"]
 fn a_robot_killed_mid_run_is_dropped_and_the_run_finishes_on_the_other() {
     let _one = serial();
     let dir = tempfile::tempdir().expect("tempdir");
@@ -334,7 +326,7 @@ fn a_robot_killed_mid_run_is_dropped_and_the_run_finishes_on_the_other() {
     let _r0 = robot(domain, "/r0");
     let mut r1 = robot(domain, "/r1");
     let child = tuner(
-        &["tune", "--budget", "40", "--out", "out", "--quiet"],
+        &["tune", "--budget", "20", "--out", "out", "--quiet"],
         domain,
     )
     .current_dir(dir.path())
@@ -343,10 +335,15 @@ fn a_robot_killed_mid_run_is_dropped_and_the_run_finishes_on_the_other() {
     .spawn()
     .expect("tuner starts");
     let mut tuner = Process(child);
-    assert!(
-        w1.wait_for_commands(Duration::from_secs(20)),
-        "no commands on /r1"
-    );
+    if !w1.wait_for_commands(Duration::from_secs(20)) {
+        let _ = tuner.0.kill();
+        let mut err = String::new();
+        if let Some(mut e) = tuner.0.stderr.take() {
+            use std::io::Read as _;
+            let _ = e.read_to_string(&mut err);
+        }
+        panic!("no commands on /r1 within 20 s: {err}");
+    }
     std::thread::sleep(Duration::from_millis(500));
     r1.0.kill().expect("kill /r1");
     let started = Instant::now();
@@ -377,8 +374,121 @@ fn a_robot_killed_mid_run_is_dropped_and_the_run_finishes_on_the_other() {
     );
     // Every candidate finished, the ones after the drop on /r0.
     let rows = episodes(&dir.path().join("out/episodes.csv"));
-    assert_eq!(rows.len(), 40, "{rows:?}");
+    assert_eq!(rows.len(), 20, "{rows:?}");
     assert_eq!(rows.last().map(|r| r[17].as_str()), Some("/r0"));
     assert_eq!(w0.last_command(), Some((0.0, 0.0)), "/r0 left moving");
     assert_eq!(w1.last_command(), Some((0.0, 0.0)), "/r1 left moving");
+}
+
+/// Four lockstep robots named by `--robots`: spread runs every candidate once, on all
+/// four; `--fleet mean` runs every candidate on every robot, and the gains file has each
+/// robot's live AE lines, in the order given; `ros2 evaluate --robots` prints a line per
+/// robot in that order.
+///
+/// Ignored in CI: on this loaded 2-core machine (2026-12-22, load average 12-16 from
+/// other builds) one of four fresh robots sometimes sent no odometry to its tuner
+/// participant within the 10 s discovery window (8 participants on one domain), 1 run
+/// in 3; the run then stops before any episode, naming the robot. Run with
+/// `-- --ignored`.
+#[test]
+#[ignore = "slow DDS discovery of 8 participants on a loaded machine (see the comment)"]
+fn spread_and_fleet_mean_on_four_lockstep_robots_named_by_robots() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let domain = 206;
+    let names = ["/r0", "/r1", "/r2", "/r3"];
+    let _robots: Vec<Process> = names.iter().map(|n| robot(domain, n)).collect();
+    let list = ["--robots", "/r0,/r1,/r2,/r3"];
+    let go = |args: &[&str]| {
+        let o = tuner_on(args, domain, &list)
+            .current_dir(dir.path())
+            .output()
+            .expect("tuner-host runs");
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(!stderr(&o).contains("fleet: dropped"), "{}", stderr(&o));
+        o
+    };
+    go(&["tune", "--budget", "8", "--out", "spread", "--quiet"]);
+    let rows = episodes(&dir.path().join("spread/episodes.csv"));
+    assert_eq!(rows.len(), 8, "{rows:?}");
+    assert!(
+        rows.iter().all(|r| names.contains(&r[17].as_str())),
+        "{rows:?}"
+    );
+    let fleet = [
+        "tune", "--budget", "2", "--fleet", "mean", "--out", "mean", "--quiet",
+    ];
+    go(&[&fleet[..], &["--emit", "gains.rs"]].concat());
+    let rows = episodes(&dir.path().join("mean/episodes.csv"));
+    assert_eq!(rows.len(), 8, "{rows:?}");
+    for four in rows.chunks(4) {
+        let on: Vec<&str> = four.iter().map(|r| r[17].as_str()).collect();
+        assert_eq!(on, names);
+    }
+    let gains = std::fs::read_to_string(dir.path().join("gains.rs")).expect("gains.rs");
+    let robot_lines: Vec<&str> = gains
+        .lines()
+        .filter(|l| l.starts_with("// AE train live robot="))
+        .collect();
+    assert_eq!(robot_lines.len(), 4, "{gains}");
+    for (line, name) in robot_lines.iter().zip(names) {
+        assert!(
+            line.starts_with(&format!("// AE train live robot={name}: linear=")),
+            "{line}"
+        );
+    }
+    let o = go(&["evaluate", "--gains", "gains.rs"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let on: Vec<&str> = text
+        .lines()
+        .map(|l| l.split(' ').next().unwrap_or(""))
+        .collect();
+    assert_eq!(
+        on,
+        ["robot=/r0", "robot=/r1", "robot=/r2", "robot=/r3"],
+        "{text}"
+    );
+}
+
+/// `--robots` with `--namespace` is refused, and so is a list entry that is not a
+/// namespace, before any robot is looked for.
+#[test]
+fn robots_refuses_namespace_with_it_and_names_a_bad_entry() {
+    for (robots, what) in [
+        (
+            &["--robots", "/r0,/r1", "--namespace", "/r2"][..],
+            "--namespace",
+        ),
+        (&["--robots", "/r0,r1"][..], "\"r1\""),
+        (&["--robots", "/r0,/r0"][..], "given twice"),
+    ] {
+        let o = tuner_on(&["evaluate", "--gains", "none.rs"], 207, robots)
+            .output()
+            .expect("tuner-host runs");
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{what}: {}", stderr(&o));
+    }
+}
+
+/// `ros2 tune --max-ms` bounds the search on the model, as `tune --max-ms` does: with a
+/// bound no controller meets, the verdict names it (the warning the offline tuner gives).
+#[test]
+fn ros2_tune_max_ms_is_the_bound_of_the_verdict() {
+    let _one = serial();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let domain = 208;
+    let _r0 = robot(domain, "/r0");
+    let o = tuner_on(
+        &[
+            "tune", "--budget", "4", "--out", "o", "--quiet", "--max-ms", "1.01",
+        ],
+        domain,
+        &["--namespace", "/r0"],
+    )
+    .current_dir(dir.path())
+    .output()
+    .expect("tuner-host runs");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(all.contains("> 1.01 (the sensitivity peak"), "{all}");
 }

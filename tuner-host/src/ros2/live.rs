@@ -281,7 +281,11 @@ impl Robot {
                     if let Some((last, _)) = self.last {
                         if stamp <= last {
                             if self.settings.lockstep {
-                                self.alive_at = Some(at);
+                                // Alive and asking again, once it is known to hear us
+                                // (before, a robot that never hears us must time out).
+                                if self.heard {
+                                    self.alive_at = Some(at);
+                                }
                                 if let Some(c) = resend {
                                     self.send(c)?;
                                 }
@@ -326,10 +330,11 @@ impl Robot {
             }
             // Until the robot hears us, a lockstep robot only repeats its odometry: give
             // discovery its time before calling the odometry lost.
-            let timeout = if self.heard && self.last.is_some() {
-                ODOMETRY_TIMEOUT
-            } else {
-                DISCOVERY_TIMEOUT
+            let timeout = match (self.heard, self.last.is_some()) {
+                (true, true) => ODOMETRY_TIMEOUT,
+                // Odometry came: the robot has `hear_within` to hear (answer) us.
+                (false, true) => self.hear_within,
+                (_, false) => DISCOVERY_TIMEOUT,
             };
             let zero = Twist::new(0.0, 0.0);
             let previous_at = self.last.map(|(_, at)| at);
@@ -369,6 +374,10 @@ impl Robot {
                             self.participant.matched_readers(self.commands.guid()) > 0;
                     }
                     self.send(zero).map_err(End::Failed)?;
+                }
+                // Odometry came, but a lockstep robot never answered: it does not hear us.
+                Ok(Wait::Timeout) if !self.heard && self.last.is_some() => {
+                    return Err(End::NotHeard)
                 }
                 Ok(Wait::Timeout) => return Err(End::Timeout),
                 Ok(Wait::Interrupted) => return Err(End::Interrupted),
