@@ -387,8 +387,8 @@ fn a_robot_killed_mid_run_is_dropped_and_the_run_finishes_on_the_other() {
 ///
 /// Ignored in CI: on this loaded 2-core machine (2026-12-22, load average 12-16 from
 /// other builds) one of four fresh robots sometimes sent no odometry to its tuner
-/// participant within the 10 s discovery window (8 participants on one domain), 1 run
-/// in 3; the run then stops before any episode, naming the robot. Run with
+/// participant within the 10 s discovery window (8 participants on one domain): the one
+/// `--fleet mean` run tried stopped before any episode, naming the robot. Run with
 /// `-- --ignored`.
 #[test]
 #[ignore = "slow DDS discovery of 8 participants on a loaded machine (see the comment)"]
