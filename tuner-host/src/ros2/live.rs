@@ -334,7 +334,9 @@ impl Robot {
                 (true, true) => ODOMETRY_TIMEOUT,
                 // Odometry came: the robot has `hear_within` to hear (answer) us.
                 (false, true) => self.hear_within,
-                (_, false) => DISCOVERY_TIMEOUT,
+                // No odometry yet: as long for the first message (a third of the
+                // discovery window on the first tries of `connect_ready`).
+                (_, false) => self.hear_within,
             };
             let zero = Twist::new(0.0, 0.0);
             let previous_at = self.last.map(|(_, at)| at);
@@ -420,6 +422,13 @@ impl Robot {
                      joining the domain again (try {} of {TRIES})",
                     topics.odom,
                     topics.cmd,
+                    (DISCOVERY_TIMEOUT / TRIES).as_secs_f32(),
+                    attempt + 1
+                ),
+                // No odometry at all yet: discovery may have stalled the same way.
+                Err(End::Timeout) if attempt < TRIES && robot.last.is_none() => eprintln!(
+                    "live: no odometry on {} within {:.1} s; joining the domain again (try {} of {TRIES})",
+                    topics.odom,
                     (DISCOVERY_TIMEOUT / TRIES).as_secs_f32(),
                     attempt + 1
                 ),
