@@ -17,13 +17,9 @@ from pathlib import Path
 
 LIMIT = 80
 
-# Functions that are over the limit and are being split on another branch. Each entry is
-# "path::function"; the lead empties this list when those branches merge.
-ALLOWED = {
-    # being split on a parallel helper's branch (issue 28, item 6: ros2 tune and evaluate)
-    "tuner-host/src/commands/ros2/tune.rs::command",
-    "tuner-host/src/commands/ros2/evaluate.rs::command",
-}
+# Functions allowed over the limit, as "path::function" (the path as given on the command
+# line): none. Add one only with the reason beside it, and only while it is being split.
+ALLOWED: set = set()
 
 FN = re.compile(r"^\s*(?:pub(?:\([^)]*\))?\s+)?(?:const\s+|async\s+|unsafe\s+|extern\s+\"[^\"]*\"\s+)*fn\s+(\w+)")
 

@@ -24,6 +24,8 @@ pub(super) struct Searched {
     pub live: bool,
     /// A live run's winner re-run on the robot: (train, test).
     pub ae_live: Option<(Fitness, Fitness)>,
+    /// `ros2 tune --fleet`: each robot's AE pair of the winner's re-runs (train, test).
+    pub ae_live_robots: Vec<(String, Fitness, Fitness)>,
     /// Why the live safety stopped the winner's re-run on the robot, per route.
     pub stopped_live: Vec<String>,
     /// When the search started.
@@ -74,10 +76,12 @@ pub(super) fn run(
     } else {
         (None, Vec::new())
     };
+    let ae_live_robots = robot_lines(&*objective);
     Ok(Searched {
         result,
         live,
         ae_live,
+        ae_live_robots,
         stopped_live,
         started,
     })
@@ -162,4 +166,18 @@ fn winner_on_robot(
     let train = on_robot(&crate::routes::train(), "train")?;
     let test = on_robot(&crate::routes::test(), "test")?;
     Ok((train.zip(test), stopped))
+}
+
+/// Each robot's live AE pair of the winner's re-runs (`ros2 tune --fleet`), in the
+/// order given: the robots that ran both routes.
+fn robot_lines(objective: &dyn Objective) -> Vec<(String, Fitness, Fitness)> {
+    let test = objective.rerun_robots(&crate::routes::test());
+    objective
+        .rerun_robots(&crate::routes::train())
+        .into_iter()
+        .filter_map(|(name, train)| {
+            let t = test.iter().find(|(n, _)| *n == name)?.1;
+            Some((name, train, t))
+        })
+        .collect()
 }

@@ -85,6 +85,8 @@ fn emit_gains(
         &judged.verdict,
     );
     file.ae_live = searched.ae_live;
+    // `ros2 tune --fleet`: each robot's AE too (the live lines are the fleet's score).
+    file.ae_live_robots = searched.ae_live_robots.clone();
     // Firmware cannot read TOML: a plant from --plant-config rides along as words
     // (`PLANT_PARAMS`), so `evaluate` and the firmware rebuild the very plant.
     if args.plant_config.is_some() {
