@@ -178,8 +178,17 @@ pub fn judge_with(
     // limit is the route's doing: a note, not a warning on the gains.
     for c in &commands {
         let Some(text) = c.warning() else { continue };
+        // Only this channel's unreachable step excuses this channel's time at the limit,
+        // unless the channels share their actuators (the Husky's mixer clamps both sides'
+        // efforts, so a linear setpoint out of reach holds the angular command there too).
         let unreachable = format!("the {} route's step", c.route);
-        if verdict.notes.iter().any(|n| n.starts_with(&unreachable)) {
+        let this_channel = format!("({} error stays", c.channel.name());
+        let coupled = matches!(closed_loop.plant(), AnyPlant::Husky(_));
+        if verdict
+            .notes
+            .iter()
+            .any(|n| n.starts_with(&unreachable) && (coupled || n.contains(&this_channel)))
+        {
             verdict.notes.push(format!(
                 "{text}; the route asks for a setpoint the plant cannot reach"
             ));

@@ -226,6 +226,9 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
     if values.len() < 20 || limit <= 0.0 {
         return None;
     }
+    // "Fleeting" is relative to the command's own period (its median hold): a controller
+    // publishing at 20 Hz holds each value 50 ms, longer than one 50 Hz sample.
+    let period = median_hold(segments).max(SAMPLE_TIME_S);
     let (mut at, mut total, mut fleeting) = (0.0, 0.0, 0.0);
     for s in segments {
         let end = s.t_s.last().copied().unwrap_or(0.0);
@@ -235,7 +238,7 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
             total += span;
             if u.abs() >= limit * (1.0 - 1e-9) {
                 at += span;
-            } else if span < 1.5 * SAMPLE_TIME_S {
+            } else if span < 1.5 * period {
                 fleeting += span;
             }
         }
@@ -253,6 +256,21 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
             100.0 * at / total
         )
     })
+}
+
+/// The median time a command value is held, s (0 without changes).
+fn median_hold(segments: &[Series]) -> f64 {
+    let mut spans: Vec<f64> = segments
+        .iter()
+        .flat_map(|s| {
+            s.changes
+                .windows(2)
+                .filter_map(|w| Some(w.get(1)?.0 - w.first()?.0))
+        })
+        .filter(|d| *d > 0.0)
+        .collect();
+    spans.sort_by(f64::total_cmp);
+    spans.get(spans.len() / 2).copied().unwrap_or(0.0)
 }
 
 /// The closed-loop warning: the residual at one sample correlates with the command's

@@ -372,8 +372,16 @@ impl Loop<'_> {
     /// The phase margin (rad) and its crossover `θ`, the smallest over crossovers, and
     /// the delay margin (samples). The phase is followed continuously from 0 Hz, not
     /// folded into ±180°: a loop whose phase has turned past −180° at crossover (an
-    /// unstable one) has a negative phase margin however far past it is.
-    fn phase_margin(&self, crossings: &[GainCrossing], integrators: usize) -> ((f64, f64), f64) {
+    /// unstable one) has a negative phase margin however far past it is. A stable loop's
+    /// margins are folded into (−180°, 180°]: with several crossovers (a resonance) the
+    /// unwrapped phase at a later one can be a whole turn off, and the delay that makes
+    /// the loop unstable there turns the phase by (PM mod 360°), not by PM.
+    fn phase_margin(
+        &self,
+        crossings: &[GainCrossing],
+        integrators: usize,
+        stable: bool,
+    ) -> ((f64, f64), f64) {
         let mut best = (f64::INFINITY, f64::INFINITY);
         let mut delay_margin = f64::INFINITY;
         for crossing in crossings {
@@ -388,11 +396,18 @@ impl Loop<'_> {
                 Some((unwrapped, wrapped)) => unwrapped + wrap(arg - wrapped),
                 None => low_frequency_branch(arg, integrators),
             };
-            let pm = std::f64::consts::PI + phase;
+            let unwrapped = std::f64::consts::PI + phase;
+            let tau = std::f64::consts::TAU;
+            let pm = if stable {
+                // (−π, π]: the folded angle of the same point.
+                std::f64::consts::PI - (std::f64::consts::PI - unwrapped).rem_euclid(tau)
+            } else {
+                unwrapped
+            };
             if pm < best.0 {
                 best = (pm, theta);
             }
-            delay_margin = delay_margin.min((pm / theta).max(0.0));
+            delay_margin = delay_margin.min(unwrapped.rem_euclid(tau) / theta);
         }
         (best, delay_margin)
     }
@@ -437,7 +452,7 @@ pub fn analyse(
     let winding = s.resolved && s.quarter_turns == 0;
     let stable = schur_stable(&plant.model, c).unwrap_or(winding);
     let gain_margin = lp.gain_margin(&s.phase_crossings, stable);
-    let (phase_margin, delay_margin) = lp.phase_margin(&s.gain_crossings, s.integrators);
+    let (phase_margin, delay_margin) = lp.phase_margin(&s.gain_crossings, s.integrators, stable);
     // An unstable loop has no margins: no peaks, no delay margin, and gain and phase
     // margins that say how far past instability it is. A crossing at which it would look
     // stable (a well-damped crossover while the loop fails at high frequency, where the

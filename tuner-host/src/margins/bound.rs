@@ -1,8 +1,8 @@
 //! `--max-ms`: tuning under a robustness bound. A candidate channel whose sensitivity
-//! peak Ms exceeds the bound is infeasible: its fitness becomes [`INFEASIBLE`] plus its
-//! Ms, above any AE a feasible channel can have (so no infeasible candidate wins while a
-//! feasible one exists) and still ordered, so a population with none feasible moves
-//! towards the bound. The plant's response is computed once; each candidate's Ms is its
+//! peak Ms exceeds the bound is infeasible: its fitness becomes [`INFEASIBLE`] times its
+//! Ms, above any score a feasible channel can have (AE, ITAE on a long route, a diverged
+//! episode's: so no infeasible candidate wins while a feasible one exists) and still
+//! ordered, so a population with none feasible moves towards the bound. The plant's response is computed once; each candidate's Ms is its
 //! controller on that grid, strided then refined ([`super::analysis::quick_ms`]).
 
 use super::{preset_form, LoopForm, PlantResponse};
@@ -12,10 +12,16 @@ use crate::genome::{Channel, Fitness, Genome};
 use plant_model::AnyPlant;
 use rayon::prelude::*;
 
-/// The fitness floor of an infeasible channel (AE is a mean of |error| in m/s or rad/s:
-/// far below this for any loop that is not diverging, and a diverging one is unstable,
-/// hence infeasible too).
-pub const INFEASIBLE: f32 = 1.0e3;
+/// The scale of an infeasible channel's fitness, `INFEASIBLE × Ms`. Every feasible score
+/// is far below it: a diverged episode scores an error of 1e6 on each remaining sample
+/// (`plant_model::DIVERGED_ERROR`), so even its ITAE on a 32-segment route of 30 s each,
+/// 1e6 × 960² / 2 ≈ 5e11, is under 1e30 (an additive floor such as 1000 + Ms was not:
+/// a feasible ITAE of 1152 on a 96 s route outranked it).
+pub const INFEASIBLE: f32 = 1.0e30;
+
+/// Ms is capped here in the infeasible fitness (so that `INFEASIBLE × Ms` stays finite);
+/// an unstable loop scores `INFEASIBLE × MS_CAP`, the worst of all.
+const MS_CAP: f32 = 1.0e6;
 
 /// An objective whose channels above the Ms bound are infeasible.
 pub struct MsBounded<'a> {
@@ -63,13 +69,14 @@ fn ms(
 }
 
 /// `ae`, or the infeasible fitness of a channel of peak `ms` over `max_ms`.
+/// An infeasible channel never scores better than its own episode did (an aborted one's
+/// score stays the worse).
 fn bounded(ae: f32, ms: f32, max_ms: f32) -> f32 {
     if ms <= max_ms {
         ae
-    } else if ms.is_finite() {
-        INFEASIBLE + ms
     } else {
-        2.0 * INFEASIBLE
+        // `min` of NaN is the cap: a NaN peak counts as unstable.
+        ae.max(INFEASIBLE * ms.min(MS_CAP))
     }
 }
 
@@ -107,5 +114,32 @@ impl Objective for MsBounded<'_> {
 
     fn rerun_robots(&self, route: &plant_model::Route) -> Vec<(String, Fitness)> {
         self.inner.rerun_robots(route)
+    }
+}
+
+#[cfg(test)]
+mod order_tests {
+    use super::bounded;
+
+    #[test]
+    fn an_infeasible_channel_ranks_below_every_feasible_score_and_by_its_ms() {
+        let max_ms = 1.6;
+        // A feasible loop's ITAE on a 96 s route (the review's counterexample to 1000 + Ms)
+        // and a diverged episode's ITAE on a long route both beat any infeasible one.
+        for feasible in [0.01, 1152.0, 5.0e11] {
+            assert!(bounded(feasible, 1.5, max_ms) < bounded(0.01, 1.7, max_ms));
+        }
+        // Infeasible ones stay ordered by Ms, an unstable loop (or a NaN peak) last.
+        assert!(bounded(0.01, 1.7, max_ms) < bounded(0.01, 2.5, max_ms));
+        assert!(bounded(0.01, 2.5, max_ms) < bounded(0.01, f32::INFINITY, max_ms));
+        assert_eq!(
+            bounded(0.01, f32::NAN, max_ms),
+            bounded(0.01, f32::INFINITY, max_ms)
+        );
+        assert!(bounded(0.01, f32::INFINITY, max_ms).is_finite());
+        // An aborted candidate's score is not improved by being infeasible too.
+        assert_eq!(bounded(f32::INFINITY, 1.7, max_ms), f32::INFINITY);
+        // Within the bound, the score is the episode's own.
+        assert_eq!(bounded(0.25, 1.6, max_ms), 0.25);
     }
 }

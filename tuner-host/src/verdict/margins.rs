@@ -90,6 +90,31 @@ pub fn unstable_verdict(
     (!verdict.do_not_flash.is_empty()).then(|| verdict.line(retune))
 }
 
+/// The command a poor verdict's `try:` suggests, ready to paste: `retune` searched by
+/// ep-plus (the paper's EP, run without `--algorithm`, has no pairing that a bound can
+/// steer: its verdict under `--max-ms` stays poor) under `--max-ms 1.6`, or, if it had a
+/// bound already, under one 0.2 lower (not below 1.2, where the gains get sluggish).
+fn retry(retune: &str) -> String {
+    let mut words: Vec<String> = retune.split(' ').map(str::to_string).collect();
+    let algorithm = words.iter().position(|w| w == "--algorithm");
+    match algorithm.and_then(|i| words.get_mut(i + 1)) {
+        Some(a) if a == "ep" => *a = "ep-plus".to_string(),
+        Some(_) => {}
+        None => words.extend(["--algorithm".to_string(), "ep-plus".to_string()]),
+    }
+    let bound = words.iter().position(|w| w == "--max-ms");
+    match bound.and_then(|i| words.get_mut(i + 1)) {
+        Some(x) => {
+            let lower = x
+                .parse::<f32>()
+                .map_or(SUGGESTED_MAX_MS, |v| (v - 0.2).max(1.2));
+            *x = format!("{lower:.1}");
+        }
+        None => words.extend(["--max-ms".to_string(), SUGGESTED_MAX_MS.to_string()]),
+    }
+    words.join(" ")
+}
+
 impl Verdict {
     /// Appends the `verdict: ` line for the run `retune` to [`Verdict::robustness`] and
     /// returns it.
@@ -101,16 +126,14 @@ impl Verdict {
 
     /// The verdict's last stdout line: `verdict: ok`, `verdict: doubtful: <first
     /// warning>; try: <command>` or `verdict: do not flash: <reason>; try: <command>`.
-    /// `retune` is the command line of the run (the `try:` adds `--max-ms 1.6` to it, or
-    /// names the SIMC rule when that is what did better).
+    /// `retune` is the command line of the run (the `try:` is it as [`retry`] changes it,
+    /// or the SIMC rule's command when that is what did better).
     pub fn line(&self, retune: &str) -> String {
         let try_command = |first: &str| {
             if first.starts_with("AE (linear + angular)") && !self.baseline_command.is_empty() {
                 self.baseline_command.clone()
-            } else if retune.contains("--max-ms") {
-                format!("{retune} (with a lower --max-ms)")
             } else {
-                format!("{retune} --max-ms {SUGGESTED_MAX_MS}")
+                retry(retune)
             }
         };
         if let Some(reason) = self.do_not_flash.first() {
@@ -185,12 +208,34 @@ mod tests {
     }
 
     #[test]
+    fn the_try_command_is_pasteable_and_moves_on() {
+        // The paper's EP (the README's main job) is tried as ep-plus under the bound.
+        assert_eq!(
+            retry("tuner-host --experiment 3 --emit gains.rs"),
+            "tuner-host --experiment 3 --emit gains.rs --algorithm ep-plus --max-ms 1.6"
+        );
+        assert_eq!(
+            retry("tuner-host --algorithm ep --max-ms 1.6"),
+            "tuner-host --algorithm ep-plus --max-ms 1.4"
+        );
+        assert_eq!(
+            retry("tuner-host --algorithm ga --max-ms 1.3"),
+            "tuner-host --algorithm ga --max-ms 1.2"
+        );
+        assert_eq!(
+            retry("tuner-host --algorithm pso --max-ms 1.2"),
+            "tuner-host --algorithm pso --max-ms 1.2"
+        );
+    }
+
+    #[test]
     fn an_unstable_loop_is_do_not_flash_and_a_gentle_one_ok() {
         let mut v = verdict_of(8.0, 0.1);
         let line = v.conclude("tuner-host --plant fopdt");
         assert!(
             line.starts_with("verdict: do not flash: the linear loop is unstable")
-                && line.ends_with("; try: tuner-host --plant fopdt --max-ms 1.6"),
+                && line
+                    .ends_with("; try: tuner-host --plant fopdt --algorithm ep-plus --max-ms 1.6"),
             "{line}"
         );
         assert!(v.robustness[0].contains(" ms=inf "), "{:?}", v.robustness);

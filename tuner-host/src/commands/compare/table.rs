@@ -45,7 +45,7 @@ pub fn markdown(
     if let Some(max_ms) = max_ms.filter(|m| m.is_finite()) {
         md.push_str(&format!(
             "Every search ran under `--max-ms {max_ms}`: a candidate whose Ms exceeded it was \
-             infeasible (training score 1000 + Ms). The classical rules are not searched: their \
+             infeasible (training score 1e30 × Ms). The classical rules are not searched: their \
              Ms is reported, not bounded.\n\n"
         ));
     }
