@@ -126,7 +126,7 @@ impl Verdict {
 
     /// The verdict's last stdout line: `verdict: ok`, `verdict: doubtful: <first
     /// warning>; try: <command>` or `verdict: do not flash: <reason>; try: <command>`.
-    /// `retune` is the command line of the run (the `try:` is it as [`retry`] changes it,
+    /// `retune` is the command line of the run (the `try:` is it as `retry` changes it,
     /// or the SIMC rule's command when that is what did better).
     pub fn line(&self, retune: &str) -> String {
         let try_command = |first: &str| {
