@@ -227,8 +227,10 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
         return None;
     }
     // "Fleeting" is relative to the command's own period (its median hold): a controller
-    // publishing at 20 Hz holds each value 50 ms, longer than one 50 Hz sample.
-    let period = median_hold(segments).max(SAMPLE_TIME_S);
+    // publishing at 20 Hz holds each value 50 ms, longer than one 50 Hz sample. Capped at
+    // 0.1 s (a controller slower than 10 Hz is not one this warning looks for), so that a
+    // staircase of many held levels is not taken for a controller's output.
+    let period = median_hold(segments).clamp(SAMPLE_TIME_S, MAX_CONTROLLER_PERIOD_S);
     let (mut at, mut total, mut fleeting) = (0.0, 0.0, 0.0);
     for s in segments {
         let end = s.t_s.last().copied().unwrap_or(0.0);
@@ -257,6 +259,9 @@ fn held_at_limit(name: &str, segments: &[Series]) -> Option<String> {
         )
     })
 }
+
+/// The slowest controller period the held-at-limit warning recognises, s.
+const MAX_CONTROLLER_PERIOD_S: f64 = 0.1;
 
 /// The median time a command value is held, s (0 without changes).
 fn median_hold(segments: &[Series]) -> f64 {
@@ -322,4 +327,53 @@ pub fn closed_loop(name: &str, residual: &[f64], command: &[f64]) -> Option<Stri
             "channel={name}: the command reacts to the measurement (correlation {strongest:.3} of the fit's residual with the command's changes from that sample on, over {threshold:.3}): a closed loop; its feedback biases an open-loop fit (log open loop)"
         )
     })
+}
+
+#[cfg(test)]
+mod held_tests {
+    use super::held_at_limit;
+    use crate::identify::linear_model::Series;
+
+    /// A controller's output published every `period_s`, clamped at ±0.5 for the first
+    /// third of the log, then moving (a new value each period).
+    fn controller(period_s: f64) -> Series {
+        let n = (30.0 / period_s) as usize;
+        let changes = (0..n)
+            .map(|k| {
+                let t = k as f64 * period_s;
+                let u = if t < 10.0 {
+                    0.5
+                } else {
+                    0.3 * (0.7 * t).sin() + 0.001 * k as f64 % 0.05
+                };
+                (t, u.min(0.5))
+            })
+            .collect();
+        let t_s: Vec<f64> = (0..1500).map(|k| k as f64 * 0.02).collect();
+        let y = vec![0.0; t_s.len()];
+        Series { t_s, y, changes }
+    }
+
+    #[test]
+    fn a_saturated_controller_is_warned_at_50_and_at_20_hz() {
+        for period in [0.02, 0.05] {
+            let w = held_at_limit("linear", &[controller(period)]);
+            assert!(
+                w.as_deref().is_some_and(|w| w.contains("range limit")),
+                "{period}: {w:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_step_test_of_held_levels_is_not() {
+        // 24 levels held 1 s each, then the largest held 6 s (20 % of the log): a step test
+        // at its largest amplitude, not a controller at its limit.
+        let mut changes: Vec<(f64, f64)> =
+            (0..24).map(|k| (k as f64, 0.1 + 0.01 * k as f64)).collect();
+        changes.push((24.0, 0.5));
+        let t_s: Vec<f64> = (0..1500).map(|k| k as f64 * 0.02).collect();
+        let y = vec![0.0; t_s.len()];
+        assert_eq!(held_at_limit("linear", &[Series { t_s, y, changes }]), None);
+    }
 }
