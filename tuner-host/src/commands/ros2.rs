@@ -12,7 +12,7 @@ mod options;
 pub mod robot;
 pub mod tune;
 
-pub use options::{GraphArgs, LoopArgs, RobotProfile};
+pub use options::{CommandArgs, GraphArgs, LoopArgs, RobotProfile};
 
 use crate::failure::Failure;
 use crate::ros2::link::Topics;

@@ -13,7 +13,7 @@
 //! has neither, so they do not apply and `excite` does not take them.
 
 use super::limits::Source;
-use super::{end_failure, interrupt_flag, write_log, GraphArgs, LoopArgs};
+use super::{end_failure, interrupt_flag, write_log, CommandArgs, GraphArgs, LoopArgs};
 use crate::commands::identify::{self as identify_command, IdentifyArgs};
 use crate::commands::tune::DEFAULT_SEED;
 use crate::evaluation::plants::{self, PlantName};
@@ -99,23 +99,9 @@ pub struct StepTestArgs {
 /// the error aborts of a closed loop.
 #[derive(Clone, Debug, clap::Args)]
 pub struct OpenLoopArgs {
-    /// The robot runs in lockstep (`ros2 robot --lockstep`).
-    #[arg(long)]
-    pub lockstep: bool,
-    /// Largest |linear velocity command|, m/s.
-    #[arg(long, value_name = "M_S", default_value_t = 1.0)]
-    pub max_linear: f32,
-    /// Largest |angular velocity command|, rad/s.
-    #[arg(long, value_name = "RAD_S", default_value_t = 1.0)]
-    pub max_angular: f32,
-    /// Largest change of the linear command, m/s² (`inf`: none; default 10, or the
-    /// `--robot`'s: 3 for clearpath-a200).
-    #[arg(long, value_name = "M_S2")]
-    pub max_linear_accel: Option<f32>,
-    /// Largest change of the angular command, rad/s² (`inf`: none; default 20, or the
-    /// `--robot`'s: 6 for clearpath-a200).
-    #[arg(long, value_name = "RAD_S2")]
-    pub max_angular_accel: Option<f32>,
+    /// Timing and command limits, as for the closed loop.
+    #[command(flatten)]
+    pub command: CommandArgs,
     /// Stop the test (zero command, nothing identified) once the odometry pose is more
     /// than this many metres from where it started (default: no limit).
     #[arg(long, value_name = "M")]
@@ -127,11 +113,7 @@ impl OpenLoopArgs {
     /// open-loop run does not use them).
     fn settings(&self, graph: &GraphArgs) -> Result<(LoopSettings, [Source; 2]), Failure> {
         let args = LoopArgs {
-            lockstep: self.lockstep,
-            max_linear: self.max_linear,
-            max_angular: self.max_angular,
-            max_linear_accel: self.max_linear_accel,
-            max_angular_accel: self.max_angular_accel,
+            command: self.command.clone(),
             abort_error: 0.5,
             abort_rms: DEFAULT_ABORT_RMS,
             abort_oscillation: DEFAULT_ABORT_OSCILLATION,

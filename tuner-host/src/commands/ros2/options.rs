@@ -147,9 +147,10 @@ impl GraphArgs {
     }
 }
 
-/// How the live loop drives the robot.
+/// How fast and how hard any `ros2` command may drive the robot: the timing and the
+/// command limits, shared by the closed loop ([`LoopArgs`]) and the open-loop step test.
 #[derive(Clone, Debug, clap::Args)]
-pub struct LoopArgs {
+pub struct CommandArgs {
     /// The robot runs in lockstep (`ros2 robot --lockstep`): one period per command,
     /// stamps in simulated time.
     #[arg(long)]
@@ -168,6 +169,14 @@ pub struct LoopArgs {
     /// `--robot`'s: 6 for clearpath-a200).
     #[arg(long, value_name = "RAD_S2")]
     pub max_angular_accel: Option<f32>,
+}
+
+/// How the live loop drives the robot.
+#[derive(Clone, Debug, clap::Args)]
+pub struct LoopArgs {
+    /// Timing and command limits.
+    #[command(flatten)]
+    pub command: CommandArgs,
     /// Abort an episode whose error on either channel stays above this for 1 s.
     #[arg(long, value_name = "E", default_value_t = 0.5)]
     pub abort_error: f32,
@@ -197,11 +206,12 @@ impl LoopArgs {
         robot: Option<RobotProfile>,
         plant: Option<AccelLimits>,
     ) -> Result<(LoopSettings, [Source; 2]), Failure> {
-        let given = (self.max_linear_accel, self.max_angular_accel);
+        let c = &self.command;
+        let given = (c.max_linear_accel, c.max_angular_accel);
         let (accel, sources) = acceleration_limits(given, robot, plant);
         let limits = CommandLimits {
-            max_linear_m_s: self.max_linear,
-            max_angular_rad_s: self.max_angular,
+            max_linear_m_s: c.max_linear,
+            max_angular_rad_s: c.max_angular,
             max_linear_accel_m_s2: accel.linear_m_s2,
             max_angular_accel_rad_s2: accel.angular_rad_s2,
         };
@@ -219,7 +229,7 @@ impl LoopArgs {
             )));
         }
         let settings = LoopSettings {
-            lockstep: self.lockstep,
+            lockstep: c.lockstep,
             limits,
             abort_error: self.abort_error,
             abort,
